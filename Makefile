@@ -1,0 +1,226 @@
+# The one entry point of the ADCS project. `make help` lists the targets.
+#
+# Conventions: every build product goes under $(BUILD); nothing outside it is
+# written except by `generate`, `golden` and `format`, which rewrite tracked
+# sources on purpose.
+
+SHELL := /bin/bash
+.DEFAULT_GOAL := all
+.DELETE_ON_ERROR:
+
+BUILD ?= build
+PYTHON ?= python3
+CC := gcc
+CXX := g++
+CLANG ?= clang
+ARM_CC ?= arm-none-eabi-gcc
+AVR_CC ?= avr-gcc
+FUZZ_SECONDS ?= 60
+FUZZ_SMOKE_SECONDS ?= 10
+
+# Flight-code flags (STYLE.md). Applied to common/ and firmware/ on every target.
+WARN_C := -std=c99 -pedantic -Wall -Wextra -Werror -Wconversion -Wshadow \
+          -Wstrict-prototypes -Wundef -Wdouble-promotion
+WARN_CXX := -std=c++17 -pedantic -Wall -Wextra -Werror -Wconversion -Wshadow -Wundef
+ARM_FLAGS := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -ffunction-sections \
+             -fdata-sections -Os
+AVR_FLAGS := -mmcu=atmega328p -Os
+# Test code includes cmocka, whose macros do not survive -Wconversion.
+TEST_CFLAGS := -std=c99 -Wall -Wextra -Werror -g -O1
+
+INCLUDES := -Icommon/include
+COMMON_SRCS := $(sort $(wildcard common/src/*.c))
+COMMON_HDRS := $(sort $(wildcard common/include/adcs/*.h))
+FIRMWARE_SRCS := $(sort $(shell find firmware -name '*.c' 2>/dev/null))
+FIRMWARE_HDRS := $(sort $(shell find firmware -name '*.h' 2>/dev/null))
+SCHEMA := common/schema/adcs_messages.toml
+GENERATED := common/include/adcs/messages.h common/src/messages.c
+
+UNIT_SRCS := $(sort $(wildcard tests/unit/test_*.c))
+UNIT_BINS := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(UNIT_SRCS))
+ASAN_BINS := $(patsubst tests/unit/%.c,$(BUILD)/asan/%,$(UNIT_SRCS))
+TEST_SUPPORT := tests/golden/golden_frames.c
+
+HOST_OBJS := $(patsubst %.c,$(BUILD)/host/%.o,$(COMMON_SRCS) $(FIRMWARE_SRCS))
+ASAN_OBJS := $(patsubst %.c,$(BUILD)/asan/obj/%.o,$(COMMON_SRCS) $(FIRMWARE_SRCS))
+ARM_OBJS := $(patsubst %.c,$(BUILD)/arm/%.o,$(COMMON_SRCS) $(FIRMWARE_SRCS))
+AVR_OBJS := $(patsubst %.c,$(BUILD)/avr/%.o,$(COMMON_SRCS))
+HDR_C_OBJS := $(patsubst %.h,$(BUILD)/hdrcheck/c/%.o,$(COMMON_HDRS) $(FIRMWARE_HDRS))
+HDR_CXX_OBJS := $(patsubst %.h,$(BUILD)/hdrcheck/cxx/%.o,$(COMMON_HDRS) $(FIRMWARE_HDRS))
+
+ASAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+
+.PHONY: help deps all test unit asan lint format format-check fuzz fuzz-smoke clean \
+        generate check-generated golden check-headers check-cross check-heap
+
+help:
+	@echo "make deps           install missing Debian packages (idempotent)"
+	@echo "make all            build the host library, the tests and the cross-compile checks"
+	@echo "make test           every test: generated code, unit tests, header and cross checks, fuzz smoke"
+	@echo "make asan           the unit tests under AddressSanitizer and UBSan"
+	@echo "make lint           cppcheck and clang-tidy on common/ and firmware/"
+	@echo "make format         clang-format the hand-written C sources (format-check: verify only)"
+	@echo "make fuzz           run the stream-decoder fuzzer for FUZZ_SECONDS (default $(FUZZ_SECONDS))"
+	@echo "make generate       regenerate the codec and docs tables from $(SCHEMA)"
+	@echo "make golden         regenerate tests/golden from the independent Python encoder"
+	@echo "make clean          remove $(BUILD)/"
+
+# ---------------------------------------------------------------- dependencies
+
+# A stamp per package-list version keeps `make` from calling dpkg on every run;
+# tools/deps.sh itself is idempotent and cheap.
+DEPS_STAMP := $(BUILD)/.deps-$(shell cksum < tools/debian-packages.txt | cut -d' ' -f1)
+deps:
+	@tools/deps.sh
+	@mkdir -p $(BUILD) && touch $(DEPS_STAMP)
+
+$(DEPS_STAMP): tools/debian-packages.txt tools/deps.sh
+	@tools/deps.sh
+	@mkdir -p $(BUILD) && touch $@
+
+# ---------------------------------------------------------------- generated code
+
+generate:
+	$(PYTHON) tools/gen_messages.py
+
+check-generated: | $(DEPS_STAMP)
+	@$(PYTHON) tools/gen_messages.py --check
+
+$(GENERATED): $(SCHEMA) tools/gen_messages.py
+	@$(PYTHON) tools/gen_messages.py --check >/dev/null || { \
+	  echo "error: $@ is stale against $(SCHEMA); run 'make generate' and commit" >&2; exit 1; }
+	@touch $@
+
+GOLDEN_VENV := $(BUILD)/venv-tools
+golden: | $(DEPS_STAMP)
+	@test -x $(GOLDEN_VENV)/bin/python || $(PYTHON) -m venv $(GOLDEN_VENV)
+	$(GOLDEN_VENV)/bin/pip install -q -r tools/requirements-tools.txt
+	$(GOLDEN_VENV)/bin/python tools/golden_frames.py --out tests/golden/golden_frames.c
+
+# ---------------------------------------------------------------- host build
+
+all: $(DEPS_STAMP) $(BUILD)/libadcs_common.a $(UNIT_BINS) check-headers check-cross
+
+$(BUILD)/host/%.o: %.c $(GENERATED) | $(DEPS_STAMP)
+	@mkdir -p $(dir $@)
+	$(CC) $(WARN_C) -O2 -g $(INCLUDES) -MMD -MP -c $< -o $@
+
+$(BUILD)/libadcs_common.a: $(HOST_OBJS)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(BUILD)/tests/%: tests/unit/%.c $(TEST_SUPPORT) $(BUILD)/libadcs_common.a
+	@mkdir -p $(dir $@)
+	$(CC) $(TEST_CFLAGS) $(INCLUDES) -Itests/golden -Itests/unit $< $(TEST_SUPPORT) \
+	  $(BUILD)/libadcs_common.a -lcmocka -lm -o $@
+
+# ---------------------------------------------------------------- checks
+
+# Each header compiles on its own, as C99 and as C++17 (STYLE.md, Build).
+$(BUILD)/hdrcheck/c/%.o: %.h $(GENERATED) | $(DEPS_STAMP)
+	@mkdir -p $(dir $@)
+	@printf '#include "%s"\n' $(abspath $<) > $(@:.o=.c)
+	$(CC) $(WARN_C) $(INCLUDES) -c $(@:.o=.c) -o $@
+
+$(BUILD)/hdrcheck/cxx/%.o: %.h $(GENERATED) | $(DEPS_STAMP)
+	@mkdir -p $(dir $@)
+	@printf '#include "%s"\n' $(abspath $<) > $(@:.o=.cpp)
+	$(CXX) $(WARN_CXX) $(INCLUDES) -c $(@:.o=.cpp) -o $@
+
+check-headers: $(HDR_C_OBJS) $(HDR_CXX_OBJS)
+	@echo "check-headers: $(words $(HDR_C_OBJS)) headers compile alone as C99 and as C++17"
+
+$(BUILD)/arm/%.o: %.c $(GENERATED) | $(DEPS_STAMP)
+	@mkdir -p $(dir $@)
+	$(ARM_CC) $(WARN_C) $(ARM_FLAGS) $(INCLUDES) -c $< -o $@
+
+$(BUILD)/avr/%.o: %.c $(GENERATED) | $(DEPS_STAMP)
+	@mkdir -p $(dir $@)
+	$(AVR_CC) $(WARN_C) $(AVR_FLAGS) $(INCLUDES) -c $< -o $@
+
+check-cross: $(ARM_OBJS) $(AVR_OBJS) check-heap
+	@echo "check-cross: $(words $(ARM_OBJS)) files for Cortex-M4F (arm-none-eabi-gcc), $(words $(AVR_OBJS)) for AVR (avr-gcc), -Werror"
+
+# Flight code never allocates: no object may reference the heap.
+check-heap: $(ARM_OBJS) $(AVR_OBJS)
+	@bad=$$(for o in $^; do arm-none-eabi-nm -u $$o 2>/dev/null || avr-nm -u $$o; done \
+	        | grep -wE 'malloc|calloc|realloc|free|_sbrk|_malloc_r|_free_r' || true); \
+	if [ -n "$$bad" ]; then echo "check-heap: heap symbols referenced: $$bad" >&2; exit 1; fi
+	@echo "check-heap: no heap symbol in $(words $^) cross-built objects"
+
+# ---------------------------------------------------------------- tests
+
+unit: $(UNIT_BINS)
+	@tests/run_unit.sh $(UNIT_BINS)
+
+test: $(DEPS_STAMP)
+	@$(MAKE) --no-print-directory check-generated
+	@$(MAKE) --no-print-directory check-headers check-cross
+	@$(MAKE) --no-print-directory fuzz-smoke
+	@$(MAKE) --no-print-directory unit
+
+# ---------------------------------------------------------------- sanitizers
+
+$(BUILD)/asan/obj/%.o: %.c $(GENERATED) | $(DEPS_STAMP)
+	@mkdir -p $(dir $@)
+	$(CLANG) $(WARN_C) -O1 -g $(ASAN_FLAGS) $(INCLUDES) -c $< -o $@
+
+$(BUILD)/asan/libadcs_common.a: $(ASAN_OBJS)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(BUILD)/asan/%: tests/unit/%.c $(TEST_SUPPORT) $(BUILD)/asan/libadcs_common.a
+	@mkdir -p $(dir $@)
+	$(CLANG) $(TEST_CFLAGS) $(ASAN_FLAGS) $(INCLUDES) -Itests/golden -Itests/unit $< \
+	  $(TEST_SUPPORT) $(BUILD)/asan/libadcs_common.a -lcmocka -lm -o $@
+
+asan: $(ASAN_BINS)
+	@ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  tests/run_unit.sh $(ASAN_BINS)
+
+# ---------------------------------------------------------------- fuzzing
+
+FUZZ_BIN := $(BUILD)/fuzz/fuzz_rx
+FUZZ_CORPUS := $(BUILD)/fuzz/corpus
+
+$(FUZZ_BIN): tests/fuzz/fuzz_rx.c $(COMMON_SRCS) $(GENERATED) | $(DEPS_STAMP)
+	@mkdir -p $(dir $@)
+	$(CLANG) -std=c99 -Wall -Wextra -Werror -g -O1 -fsanitize=fuzzer,address,undefined \
+	  -fno-sanitize-recover=all $(INCLUDES) tests/fuzz/fuzz_rx.c $(COMMON_SRCS) -o $@
+
+$(FUZZ_CORPUS)/.seeded: tests/golden/frames.txt tools/fuzz_seeds.py
+	@mkdir -p $(FUZZ_CORPUS)
+	@$(PYTHON) tools/fuzz_seeds.py tests/golden/frames.txt $(FUZZ_CORPUS)
+	@touch $@
+
+fuzz: $(FUZZ_BIN) $(FUZZ_CORPUS)/.seeded
+	$(FUZZ_BIN) -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 $(FUZZ_CORPUS)
+
+fuzz-smoke: $(FUZZ_BIN) $(FUZZ_CORPUS)/.seeded
+	@$(FUZZ_BIN) -max_total_time=$(FUZZ_SMOKE_SECONDS) -print_final_stats=1 $(FUZZ_CORPUS) \
+	  > $(BUILD)/fuzz/smoke.log 2>&1 || { tail -n 40 $(BUILD)/fuzz/smoke.log; exit 1; }
+	@echo "fuzz-smoke: $$(grep -m1 -o 'stat::number_of_executed_units: *[0-9]*' $(BUILD)/fuzz/smoke.log | grep -o '[0-9]*$$') inputs in $(FUZZ_SMOKE_SECONDS) s, no finding"
+
+# ---------------------------------------------------------------- lint and format
+
+LINT_SRCS := $(filter-out common/src/messages.c,$(COMMON_SRCS)) $(FIRMWARE_SRCS)
+FORMAT_SRCS := $(filter-out $(GENERATED),$(COMMON_SRCS) $(COMMON_HDRS) $(FIRMWARE_SRCS) \
+               $(FIRMWARE_HDRS)) $(UNIT_SRCS) $(wildcard tests/unit/*.h) tests/fuzz/fuzz_rx.c
+
+lint: $(GENERATED) | $(DEPS_STAMP)
+	cppcheck --quiet --error-exitcode=1 --enable=warning,style,performance,portability \
+	  --std=c99 --inline-suppr --suppress=missingIncludeSystem $(INCLUDES) \
+	  $(COMMON_SRCS) $(FIRMWARE_SRCS)
+	clang-tidy --quiet $(COMMON_SRCS) $(FIRMWARE_SRCS) -- $(WARN_C) $(INCLUDES)
+	@echo "lint: cppcheck and clang-tidy clean on $(words $(COMMON_SRCS) $(FIRMWARE_SRCS)) files"
+
+format: | $(DEPS_STAMP)
+	clang-format -i $(FORMAT_SRCS)
+
+format-check: | $(DEPS_STAMP)
+	clang-format --dry-run --Werror $(FORMAT_SRCS)
+
+clean:
+	rm -rf $(BUILD)
+
+-include $(HOST_OBJS:.o=.d)
