@@ -151,13 +151,21 @@ check-heap: $(ARM_OBJS) $(AVR_OBJS)
 # ---------------------------------------------------------------- tests
 
 unit: $(UNIT_BINS)
-	@tests/run_unit.sh $(UNIT_BINS)
+	@RESULTS_FILE=$(RESULTS_FILE) tests/run_unit.sh $(UNIT_BINS)
 
+RESULTS := $(BUILD)/test-results.txt
+
+# Each step prints its own line; a failing step stops the run. The last line
+# sums every test and check: "total: N passed, M failed".
 test: $(DEPS_STAMP)
-	@$(MAKE) --no-print-directory check-generated
-	@$(MAKE) --no-print-directory check-headers check-cross
-	@$(MAKE) --no-print-directory fuzz-smoke
-	@$(MAKE) --no-print-directory unit
+	@mkdir -p $(BUILD) && rm -f $(RESULTS)
+	@$(MAKE) --no-print-directory check-generated && echo "checks 1 0" >> $(RESULTS)
+	@$(MAKE) --no-print-directory check-headers && echo "checks 1 0" >> $(RESULTS)
+	@$(MAKE) --no-print-directory check-cross && echo "checks 2 0" >> $(RESULTS)
+	@$(MAKE) --no-print-directory fuzz-smoke && echo "checks 1 0" >> $(RESULTS)
+	@RESULTS_FILE=$(abspath $(RESULTS)) PYTHON=$(PYTHON) tests/run_python.sh
+	@$(MAKE) --no-print-directory RESULTS_FILE=$(abspath $(RESULTS)) unit
+	@awk '{p += $$2; f += $$3} END {printf "total: %d passed, %d failed\n", p, f; exit f > 0}' $(RESULTS)
 
 # ---------------------------------------------------------------- sanitizers
 
@@ -194,10 +202,10 @@ $(FUZZ_CORPUS)/.seeded: tests/golden/frames.txt tools/fuzz_seeds.py
 	@touch $@
 
 fuzz: $(FUZZ_BIN) $(FUZZ_CORPUS)/.seeded
-	$(FUZZ_BIN) -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 $(FUZZ_CORPUS)
+	$(FUZZ_BIN) -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 -artifact_prefix=$(BUILD)/fuzz/ $(FUZZ_CORPUS)
 
 fuzz-smoke: $(FUZZ_BIN) $(FUZZ_CORPUS)/.seeded
-	@$(FUZZ_BIN) -max_total_time=$(FUZZ_SMOKE_SECONDS) -print_final_stats=1 $(FUZZ_CORPUS) \
+	@$(FUZZ_BIN) -max_total_time=$(FUZZ_SMOKE_SECONDS) -print_final_stats=1 -artifact_prefix=$(BUILD)/fuzz/ $(FUZZ_CORPUS) \
 	  > $(BUILD)/fuzz/smoke.log 2>&1 || { tail -n 40 $(BUILD)/fuzz/smoke.log; exit 1; }
 	@echo "fuzz-smoke: $$(grep -m1 -o 'stat::number_of_executed_units: *[0-9]*' $(BUILD)/fuzz/smoke.log | grep -o '[0-9]*$$') inputs in $(FUZZ_SMOKE_SECONDS) s, no finding"
 
@@ -207,18 +215,20 @@ LINT_SRCS := $(filter-out common/src/messages.c,$(COMMON_SRCS)) $(FIRMWARE_SRCS)
 FORMAT_SRCS := $(filter-out $(GENERATED),$(COMMON_SRCS) $(COMMON_HDRS) $(FIRMWARE_SRCS) \
                $(FIRMWARE_HDRS)) $(UNIT_SRCS) $(wildcard tests/unit/*.h) tests/fuzz/fuzz_rx.c
 
-lint: $(GENERATED) | $(DEPS_STAMP)
+lint: $(GENERATED) format-check | $(DEPS_STAMP)
 	cppcheck --quiet --error-exitcode=1 --enable=warning,style,performance,portability \
 	  --std=c99 --inline-suppr --suppress=missingIncludeSystem $(INCLUDES) \
 	  $(COMMON_SRCS) $(FIRMWARE_SRCS)
-	clang-tidy --quiet $(COMMON_SRCS) $(FIRMWARE_SRCS) -- $(WARN_C) $(INCLUDES)
+	@set -o pipefail; clang-tidy --quiet $(COMMON_SRCS) $(FIRMWARE_SRCS) -- $(WARN_C) $(INCLUDES) \
+	  2>&1 | { grep -v ' warnings generated\.$$' || true; }
 	@echo "lint: cppcheck and clang-tidy clean on $(words $(COMMON_SRCS) $(FIRMWARE_SRCS)) files"
 
 format: | $(DEPS_STAMP)
 	clang-format -i $(FORMAT_SRCS)
 
 format-check: | $(DEPS_STAMP)
-	clang-format --dry-run --Werror $(FORMAT_SRCS)
+	@clang-format --dry-run --Werror $(FORMAT_SRCS)
+	@echo "format-check: $(words $(FORMAT_SRCS)) files formatted"
 
 clean:
 	rm -rf $(BUILD)

@@ -24,4 +24,5 @@ for bin in "$@"; do
     fi
 done
 echo "unit: $passed passed, $((failed + broken)) failed"
+[ -n "${RESULTS_FILE:-}" ] && echo "unit $passed $((failed + broken))" >> "$RESULTS_FILE"
 [ "$failed" -eq 0 ] && [ "$broken" -eq 0 ]

@@ -1325,57 +1325,38 @@ const char *adcs_msg_name(uint8_t id)
     }
 }
 
+/* Payload size limits by id, in id order. */
+static const struct {
+    uint8_t id;
+    uint8_t min_size;
+    uint8_t max_size;
+} msg_bounds[ADCS_MSG_COUNT] = {
+    {ADCS_MSG_HEARTBEAT, ADCS_HEARTBEAT_MIN_SIZE, ADCS_HEARTBEAT_MAX_SIZE},
+    {ADCS_MSG_VERSION, ADCS_VERSION_MIN_SIZE, ADCS_VERSION_MAX_SIZE},
+    {ADCS_MSG_SENSOR_PACKET, ADCS_SENSOR_PACKET_MIN_SIZE, ADCS_SENSOR_PACKET_MAX_SIZE},
+    {ADCS_MSG_ACTUATOR_COMMAND, ADCS_ACTUATOR_COMMAND_MIN_SIZE, ADCS_ACTUATOR_COMMAND_MAX_SIZE},
+    {ADCS_MSG_TELEMETRY, ADCS_TELEMETRY_MIN_SIZE, ADCS_TELEMETRY_MAX_SIZE},
+    {ADCS_MSG_BOX_COMMAND, ADCS_BOX_COMMAND_MIN_SIZE, ADCS_BOX_COMMAND_MAX_SIZE},
+    {ADCS_MSG_BOX_MEASUREMENT, ADCS_BOX_MEASUREMENT_MIN_SIZE, ADCS_BOX_MEASUREMENT_MAX_SIZE},
+    {ADCS_MSG_COMMAND, ADCS_COMMAND_MIN_SIZE, ADCS_COMMAND_MAX_SIZE},
+    {ADCS_MSG_COMMAND_ACK, ADCS_COMMAND_ACK_MIN_SIZE, ADCS_COMMAND_ACK_MAX_SIZE},
+};
+
 int adcs_msg_payload_bounds(uint8_t id, size_t *min_size, size_t *max_size)
 {
-    size_t lo;
-    size_t hi;
-    switch (id) {
-    case ADCS_MSG_HEARTBEAT:
-        lo = ADCS_HEARTBEAT_MIN_SIZE;
-        hi = ADCS_HEARTBEAT_MAX_SIZE;
-        break;
-    case ADCS_MSG_VERSION:
-        lo = ADCS_VERSION_MIN_SIZE;
-        hi = ADCS_VERSION_MAX_SIZE;
-        break;
-    case ADCS_MSG_SENSOR_PACKET:
-        lo = ADCS_SENSOR_PACKET_MIN_SIZE;
-        hi = ADCS_SENSOR_PACKET_MAX_SIZE;
-        break;
-    case ADCS_MSG_ACTUATOR_COMMAND:
-        lo = ADCS_ACTUATOR_COMMAND_MIN_SIZE;
-        hi = ADCS_ACTUATOR_COMMAND_MAX_SIZE;
-        break;
-    case ADCS_MSG_TELEMETRY:
-        lo = ADCS_TELEMETRY_MIN_SIZE;
-        hi = ADCS_TELEMETRY_MAX_SIZE;
-        break;
-    case ADCS_MSG_BOX_COMMAND:
-        lo = ADCS_BOX_COMMAND_MIN_SIZE;
-        hi = ADCS_BOX_COMMAND_MAX_SIZE;
-        break;
-    case ADCS_MSG_BOX_MEASUREMENT:
-        lo = ADCS_BOX_MEASUREMENT_MIN_SIZE;
-        hi = ADCS_BOX_MEASUREMENT_MAX_SIZE;
-        break;
-    case ADCS_MSG_COMMAND:
-        lo = ADCS_COMMAND_MIN_SIZE;
-        hi = ADCS_COMMAND_MAX_SIZE;
-        break;
-    case ADCS_MSG_COMMAND_ACK:
-        lo = ADCS_COMMAND_ACK_MIN_SIZE;
-        hi = ADCS_COMMAND_ACK_MAX_SIZE;
-        break;
-    default:
-        return ADCS_ERR_UNKNOWN_ID;
+    size_t k;
+    for (k = 0; k < ADCS_MSG_COUNT; k++) {
+        if (msg_bounds[k].id == id) {
+            if (min_size != NULL) {
+                *min_size = msg_bounds[k].min_size;
+            }
+            if (max_size != NULL) {
+                *max_size = msg_bounds[k].max_size;
+            }
+            return ADCS_OK;
+        }
     }
-    if (min_size != NULL) {
-        *min_size = lo;
-    }
-    if (max_size != NULL) {
-        *max_size = hi;
-    }
-    return ADCS_OK;
+    return ADCS_ERR_UNKNOWN_ID;
 }
 
 int adcs_msg_encode(const adcs_msg_t *msg, uint8_t *buf, size_t cap, size_t *len)

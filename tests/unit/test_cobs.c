@@ -33,7 +33,8 @@ static void short_examples(void **state)
         uint8_t enc[16];
         uint8_t dec[16];
         size_t n = 0;
-        assert_int_equal(adcs_cobs_encode(cases[k].in, cases[k].in_len, enc, sizeof enc, &n), ADCS_OK);
+        assert_int_equal(adcs_cobs_encode(cases[k].in, cases[k].in_len, enc, sizeof enc, &n),
+                         ADCS_OK);
         assert_int_equal(n, cases[k].out_len);
         assert_memory_equal(enc, cases[k].out, n);
         assert_int_equal(adcs_cobs_decode(enc, n, dec, sizeof dec, &n), ADCS_OK);
@@ -124,7 +125,8 @@ static void random_round_trip_in_place(void **state)
         size_t i;
         uint32_t zero_odds = 1u + test_rng_below(&r, 64);
         for (i = 0; i < n; i++) {
-            in[i] = (test_rng_below(&r, zero_odds) == 0u) ? 0u : (uint8_t)(1u + test_rng_below(&r, 255));
+            in[i] = (test_rng_below(&r, zero_odds) == 0u) ? 0u
+                                                          : (uint8_t)(1u + test_rng_below(&r, 255));
         }
         assert_int_equal(adcs_cobs_encode(in, n, enc, sizeof enc, &e), ADCS_OK);
         assert_true(e <= ADCS_COBS_MAX_ENCODED(n));
@@ -143,9 +145,12 @@ static void decode_rejects_malformed(void **state)
     uint8_t out[8];
     size_t n = 0;
     (void)state;
-    assert_int_equal(adcs_cobs_decode(zero_inside, sizeof zero_inside, out, sizeof out, &n), ADCS_ERR_COBS);
-    assert_int_equal(adcs_cobs_decode(code_past_end, sizeof code_past_end, out, sizeof out, &n), ADCS_ERR_COBS);
-    assert_int_equal(adcs_cobs_decode(zero_code, sizeof zero_code, out, sizeof out, &n), ADCS_ERR_COBS);
+    assert_int_equal(adcs_cobs_decode(zero_inside, sizeof zero_inside, out, sizeof out, &n),
+                     ADCS_ERR_COBS);
+    assert_int_equal(adcs_cobs_decode(code_past_end, sizeof code_past_end, out, sizeof out, &n),
+                     ADCS_ERR_COBS);
+    assert_int_equal(adcs_cobs_decode(zero_code, sizeof zero_code, out, sizeof out, &n),
+                     ADCS_ERR_COBS);
     assert_int_equal(adcs_cobs_decode(out, 0, out, sizeof out, &n), ADCS_ERR_ARG);
 }
 

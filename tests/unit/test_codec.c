@@ -19,7 +19,10 @@ static const golden_case_t *find_case(const char *name)
     return NULL;
 }
 
-static void sample(const char *name, adcs_msg_t *msg) { find_case(name)->fill(msg); }
+static void sample(const char *name, adcs_msg_t *msg)
+{
+    find_case(name)->fill(msg);
+}
 
 /* Encode msg's payload into buf; returns its length. */
 static size_t payload_of(const adcs_msg_t *msg, uint8_t *buf, size_t cap)
@@ -66,7 +69,8 @@ static void round_trip_preserves_values(void **state)
     n = payload_of(&in, buf, sizeof buf);
     assert_int_equal(adcs_msg_decode(ADCS_MSG_SENSOR_PACKET, buf, n, &out), ADCS_OK);
     assert_true(out.u.sensor_packet.t_us == in.u.sensor_packet.t_us);
-    assert_memory_equal(out.u.sensor_packet.mag_B_nT, in.u.sensor_packet.mag_B_nT, sizeof(float) * 3);
+    assert_memory_equal(out.u.sensor_packet.mag_B_nT, in.u.sensor_packet.mag_B_nT,
+                        sizeof(float) * 3);
     assert_int_equal(out.u.sensor_packet.n_diodes, 6);
     assert_memory_equal(out.u.sensor_packet.diode_current_uA, in.u.sensor_packet.diode_current_uA,
                         sizeof(float) * 6);

@@ -23,7 +23,10 @@ extern "C" {
 uint32_t adcs_crc32c_update(uint32_t reg, const uint8_t *data, size_t len);
 
 /* The CRC of a register after the last byte (applies the final XOR). */
-static inline uint32_t adcs_crc32c_final(uint32_t reg) { return reg ^ 0xFFFFFFFFu; }
+static inline uint32_t adcs_crc32c_final(uint32_t reg)
+{
+    return reg ^ 0xFFFFFFFFu;
+}
 
 /* CRC-32C of one buffer. */
 uint32_t adcs_crc32c(const uint8_t *data, size_t len);

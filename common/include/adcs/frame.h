@@ -95,10 +95,10 @@ int adcs_frame_decode(uint8_t *buf, size_t len, adcs_frame_t *out, adcs_reject_t
 /* Counters of one receiver. frames_ok plus every rejected[] equals the number
  * of non-empty frames delimited so far. */
 typedef struct {
-    uint32_t frames_ok;                    /* frames accepted */
-    uint32_t rejected[ADCS_REJECT_COUNT];  /* frames rejected, by adcs_reject_t */
-    uint32_t seq_gaps;                     /* accepted frames whose seq was not last + 1 */
-    uint32_t bytes;                        /* bytes pushed, delimiters included */
+    uint32_t frames_ok;                   /* frames accepted */
+    uint32_t rejected[ADCS_REJECT_COUNT]; /* frames rejected, by adcs_reject_t */
+    uint32_t seq_gaps;                    /* accepted frames whose seq was not last + 1 */
+    uint32_t bytes;                       /* bytes pushed, delimiters included */
 } adcs_rx_stats_t;
 
 /* Stream receiver. Zero-initialising it (or adcs_rx_init) gives a ready one. */

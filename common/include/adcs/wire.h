@@ -113,11 +113,23 @@ static inline void adcs_put_u64(adcs_writer_t *w, uint64_t v)
     adcs_put_u32(w, (uint32_t)(v >> 32));
 }
 
-/* Two's complement is required by C99 for the exact-width types. */
-static inline void adcs_put_i8(adcs_writer_t *w, int8_t v) { adcs_put_u8(w, (uint8_t)v); }
-static inline void adcs_put_i16(adcs_writer_t *w, int16_t v) { adcs_put_u16(w, (uint16_t)v); }
-static inline void adcs_put_i32(adcs_writer_t *w, int32_t v) { adcs_put_u32(w, (uint32_t)v); }
-static inline void adcs_put_i64(adcs_writer_t *w, int64_t v) { adcs_put_u64(w, (uint64_t)v); }
+/* Signed to unsigned conversion is defined (modulo 2^N) in C99, 6.3.1.3. */
+static inline void adcs_put_i8(adcs_writer_t *w, int8_t v)
+{
+    adcs_put_u8(w, (uint8_t)v);
+}
+static inline void adcs_put_i16(adcs_writer_t *w, int16_t v)
+{
+    adcs_put_u16(w, (uint16_t)v);
+}
+static inline void adcs_put_i32(adcs_writer_t *w, int32_t v)
+{
+    adcs_put_u32(w, (uint32_t)v);
+}
+static inline void adcs_put_i64(adcs_writer_t *w, int64_t v)
+{
+    adcs_put_u64(w, (uint64_t)v);
+}
 
 static inline uint32_t adcs_f32_bits(float v)
 {
@@ -139,9 +151,15 @@ static inline bool adcs_f32_bits_nonfinite(uint32_t bits)
     return ((bits >> 23) & 0xFFu) == 0xFFu;
 }
 
-static inline void adcs_put_f32(adcs_writer_t *w, float v) { adcs_put_u32(w, adcs_f32_bits(v)); }
+static inline void adcs_put_f32(adcs_writer_t *w, float v)
+{
+    adcs_put_u32(w, adcs_f32_bits(v));
+}
 
-static inline void adcs_put_bool(adcs_writer_t *w, bool v) { adcs_put_u8(w, v ? 1u : 0u); }
+static inline void adcs_put_bool(adcs_writer_t *w, bool v)
+{
+    adcs_put_u8(w, v ? 1u : 0u);
+}
 
 static inline uint8_t adcs_get_u8(adcs_reader_t *r)
 {
@@ -174,31 +192,39 @@ static inline uint64_t adcs_get_u64(adcs_reader_t *r)
     return lo | (hi << 32);
 }
 
-/* Conversion of an out-of-range unsigned value to a signed type is
- * implementation-defined in C99; do it through the sign explicitly. */
+/* C99 (7.18.1.1) makes the exact-width signed types two's complement with no
+ * padding, so copying the unsigned pattern reinterprets it exactly; a cast
+ * would be implementation-defined for negative values. */
 static inline int8_t adcs_get_i8(adcs_reader_t *r)
 {
     uint8_t u = adcs_get_u8(r);
-    return (u < 0x80u) ? (int8_t)u : (int8_t)(-(int8_t)(0xFFu - u) - 1);
+    int8_t v;
+    memcpy(&v, &u, sizeof v);
+    return v;
 }
 
 static inline int16_t adcs_get_i16(adcs_reader_t *r)
 {
     uint16_t u = adcs_get_u16(r);
-    return (u < 0x8000u) ? (int16_t)u : (int16_t)(-(int16_t)(0xFFFFu - u) - 1);
+    int16_t v;
+    memcpy(&v, &u, sizeof v);
+    return v;
 }
 
 static inline int32_t adcs_get_i32(adcs_reader_t *r)
 {
     uint32_t u = adcs_get_u32(r);
-    return (u < 0x80000000u) ? (int32_t)u : (int32_t)(-(int32_t)(0xFFFFFFFFu - u) - 1);
+    int32_t v;
+    memcpy(&v, &u, sizeof v);
+    return v;
 }
 
 static inline int64_t adcs_get_i64(adcs_reader_t *r)
 {
     uint64_t u = adcs_get_u64(r);
-    return (u < 0x8000000000000000u) ? (int64_t)u
-                                      : (int64_t)(-(int64_t)(0xFFFFFFFFFFFFFFFFu - u) - 1);
+    int64_t v;
+    memcpy(&v, &u, sizeof v);
+    return v;
 }
 
 #ifdef __cplusplus
