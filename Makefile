@@ -24,7 +24,7 @@ WARN_C := -std=c99 -pedantic -Wall -Wextra -Werror -Wconversion -Wshadow \
 WARN_CXX := -std=c++17 -pedantic -Wall -Wextra -Werror -Wconversion -Wshadow -Wundef
 ARM_FLAGS := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -ffunction-sections \
              -fdata-sections -Os
-AVR_FLAGS := -mmcu=atmega328p -Os
+AVR_FLAGS := -mmcu=atmega328p -Os -ffunction-sections -fdata-sections
 # Test code includes cmocka, whose macros do not survive -Wconversion.
 TEST_CFLAGS := -std=c99 -Wall -Wextra -Werror -g -O1
 
@@ -140,6 +140,7 @@ $(BUILD)/avr/%.o: %.c $(GENERATED) | $(DEPS_STAMP)
 
 check-cross: $(ARM_OBJS) $(AVR_OBJS) check-heap
 	@echo "check-cross: $(words $(ARM_OBJS)) files for Cortex-M4F (arm-none-eabi-gcc), $(words $(AVR_OBJS)) for AVR (avr-gcc), -Werror"
+	@echo "check-cross: code size before linking (text+data+bss, bytes): Cortex-M4F $$(arm-none-eabi-size -t $(ARM_OBJS) | awk 'END {print $$4}'), AVR $$(avr-size -t $(AVR_OBJS) | awk 'END {print $$4}')"
 
 # Flight code never allocates: no object may reference the heap.
 check-heap: $(ARM_OBJS) $(AVR_OBJS)
