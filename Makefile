@@ -51,7 +51,7 @@ HDR_CXX_OBJS := $(patsubst %.h,$(BUILD)/hdrcheck/cxx/%.o,$(COMMON_HDRS) $(FIRMWA
 ASAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 
 .PHONY: help deps all test unit asan lint format format-check fuzz fuzz-smoke clean \
-        generate check-generated golden check-headers check-cross check-heap
+        generate check-generated golden check-headers check-cross check-heap check-avr
 
 help:
 	@echo "make deps           install missing Debian packages (idempotent)"
@@ -149,6 +149,30 @@ check-heap: $(ARM_OBJS) $(AVR_OBJS)
 	if [ -n "$$bad" ]; then echo "check-heap: heap symbols referenced: $$bad" >&2; exit 1; fi
 	@echo "check-heap: no heap symbol in $(words $^) cross-built objects"
 
+# The golden frames on an 8-bit AVR (16-bit int and size_t), under simavr.
+AVR_TEST_MCU := atmega2560
+AVR_GOLDEN_ELF := $(BUILD)/avr-test/avr_golden.elf
+SIMAVR_RUN := $(BUILD)/avr-test/simavr_run
+
+$(SIMAVR_RUN): tests/avr/simavr_run.c | $(DEPS_STAMP)
+	@mkdir -p $(dir $@)
+	$(CC) -std=c99 -Wall -Wextra -Werror -O1 $< -lsimavr -o $@
+
+$(AVR_GOLDEN_ELF): tests/avr/avr_golden.c $(TEST_SUPPORT) $(COMMON_SRCS) $(GENERATED) | $(DEPS_STAMP)
+	@mkdir -p $(dir $@)
+	$(AVR_CC) -std=c99 -Wall -Wextra -Werror -Os -mmcu=$(AVR_TEST_MCU) -ffunction-sections \
+	  -fdata-sections -Wl,--gc-sections -Wl,--undefined=_mmcu,--section-start=.mmcu=0x910000 \
+	  $(INCLUDES) -Itests/golden -idirafter /usr/include/simavr tests/avr/avr_golden.c \
+	  $(TEST_SUPPORT) $(COMMON_SRCS) -o $@
+
+check-avr: $(SIMAVR_RUN) $(AVR_GOLDEN_ELF)
+	@$(SIMAVR_RUN) $(AVR_TEST_MCU) 16000000 $(AVR_GOLDEN_ELF) > $(BUILD)/avr-test/run.log 2>&1 \
+	  || { cat $(BUILD)/avr-test/run.log; exit 1; }
+	@grep '^avr-golden:' $(BUILD)/avr-test/run.log
+	@grep -q '^avr-golden: [0-9]* passed, 0 failed$$' $(BUILD)/avr-test/run.log
+	@if [ -n "$(RESULTS_FILE)" ]; then sed -n 's/^avr-golden: \([0-9]*\) passed, \([0-9]*\) failed$$/avr \1 \2/p' \
+	  $(BUILD)/avr-test/run.log >> "$(RESULTS_FILE)"; fi
+
 # ---------------------------------------------------------------- tests
 
 unit: $(UNIT_BINS)
@@ -164,6 +188,7 @@ test: $(DEPS_STAMP)
 	@$(MAKE) --no-print-directory check-headers && echo "checks 1 0" >> $(RESULTS)
 	@$(MAKE) --no-print-directory check-cross && echo "checks 2 0" >> $(RESULTS)
 	@$(MAKE) --no-print-directory fuzz-smoke && echo "checks 1 0" >> $(RESULTS)
+	@$(MAKE) --no-print-directory RESULTS_FILE=$(abspath $(RESULTS)) check-avr
 	@RESULTS_FILE=$(abspath $(RESULTS)) PYTHON=$(PYTHON) tests/run_python.sh
 	@$(MAKE) --no-print-directory RESULTS_FILE=$(abspath $(RESULTS)) unit
 	@awk '{p += $$2; f += $$3} END {printf "total: %d passed, %d failed\n", p, f; exit f > 0}' $(RESULTS)
