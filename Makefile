@@ -50,7 +50,7 @@ HDR_CXX_OBJS := $(patsubst %.h,$(BUILD)/hdrcheck/cxx/%.o,$(COMMON_HDRS) $(FIRMWA
 
 ASAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 
-.PHONY: help deps all test unit asan lint format format-check fuzz fuzz-smoke clean \
+.PHONY: help deps all test unit asan lint format format-check fuzz fuzz-smoke clean coverage \
         generate check-generated golden check-headers check-cross check-heap check-avr
 
 help:
@@ -61,6 +61,8 @@ help:
 	@echo "make lint           cppcheck and clang-tidy on common/ and firmware/"
 	@echo "make format         clang-format the hand-written C sources (format-check: verify only)"
 	@echo "make fuzz           run the stream-decoder fuzzer for FUZZ_SECONDS (default $(FUZZ_SECONDS))"
+	@echo "make coverage       line and branch coverage of common/ by the unit tests (gcov)"
+	@echo "make check-avr      the golden frames on an AVR under simavr (part of make test)"
 	@echo "make generate       regenerate the codec and docs tables from $(SCHEMA)"
 	@echo "make golden         regenerate tests/golden from the independent Python encoder"
 	@echo "make clean          remove $(BUILD)/"
@@ -212,6 +214,32 @@ asan: $(ASAN_BINS)
 	@ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  tests/run_unit.sh $(ASAN_BINS)
 
+# ---------------------------------------------------------------- coverage
+
+COV_DIR := $(BUILD)/coverage
+COV_OBJS := $(patsubst %.c,$(COV_DIR)/obj/%.o,$(COMMON_SRCS) $(FIRMWARE_SRCS))
+COV_BINS := $(patsubst tests/unit/%.c,$(COV_DIR)/%,$(UNIT_SRCS))
+
+$(COV_DIR)/obj/%.o: %.c $(GENERATED) | $(DEPS_STAMP)
+	@mkdir -p $(dir $@)
+	$(CC) $(WARN_C) -O0 -g --coverage $(INCLUDES) -c $< -o $@
+
+$(COV_DIR)/%: tests/unit/%.c $(TEST_SUPPORT) $(COV_OBJS)
+	@mkdir -p $(dir $@)
+	$(CC) $(TEST_CFLAGS) $(INCLUDES) -Itests/golden -Itests/unit $< $(TEST_SUPPORT) $(COV_OBJS) \
+	  --coverage -lcmocka -lm -o $@
+
+# Line and branch coverage of common/ and firmware/ by the unit tests (gcov, part of gcc).
+coverage: $(COV_BINS)
+	@find $(COV_DIR) -name '*.gcda' -delete
+	@tests/run_unit.sh $(COV_BINS) >/dev/null || { echo "coverage: unit tests failed" >&2; exit 1; }
+	@cd $(COV_DIR) && for o in $(COV_OBJS:$(COV_DIR)/%=%); do gcov -b -n -o $$(dirname $$o) \
+	  $(CURDIR)/$$(echo $$o | sed 's|^obj/||; s|\.o$$|.c|'); done 2>/dev/null \
+	  | tr -d "'" | awk -F'[: ]+' '/^File/ {f = $$2} \
+	      /^Lines executed/ {l = $$3 " of " $$5} \
+	      /^Taken at least once/ {printf "coverage: %-28s lines %-14s branches taken %s of %s\n", f, l, $$5, $$7}' \
+	  | sed 's|$(CURDIR)/||' | grep '\.c ' | sort -u
+
 # ---------------------------------------------------------------- fuzzing
 
 FUZZ_BIN := $(BUILD)/fuzz/fuzz_rx
@@ -227,12 +255,16 @@ $(FUZZ_CORPUS)/.seeded: tests/golden/frames.txt tools/fuzz_seeds.py
 	@$(PYTHON) tools/fuzz_seeds.py tests/golden/frames.txt $(FUZZ_CORPUS)
 	@touch $@
 
+FUZZ_REGRESSIONS := tests/fuzz/regressions
+
+# New inputs go to the first corpus directory only; the regressions are replayed, never changed.
 fuzz: $(FUZZ_BIN) $(FUZZ_CORPUS)/.seeded
-	$(FUZZ_BIN) -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 -artifact_prefix=$(BUILD)/fuzz/ $(FUZZ_CORPUS)
+	$(FUZZ_BIN) -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 -artifact_prefix=$(BUILD)/fuzz/ \
+	  $(FUZZ_CORPUS) $(FUZZ_REGRESSIONS)
 
 fuzz-smoke: $(FUZZ_BIN) $(FUZZ_CORPUS)/.seeded
 	@$(FUZZ_BIN) -max_total_time=$(FUZZ_SMOKE_SECONDS) -print_final_stats=1 -artifact_prefix=$(BUILD)/fuzz/ $(FUZZ_CORPUS) \
-	  > $(BUILD)/fuzz/smoke.log 2>&1 || { tail -n 40 $(BUILD)/fuzz/smoke.log; exit 1; }
+	  $(FUZZ_REGRESSIONS) > $(BUILD)/fuzz/smoke.log 2>&1 || { tail -n 40 $(BUILD)/fuzz/smoke.log; exit 1; }
 	@echo "fuzz-smoke: $$(grep -m1 -o 'stat::number_of_executed_units: *[0-9]*' $(BUILD)/fuzz/smoke.log | grep -o '[0-9]*$$') inputs in $(FUZZ_SMOKE_SECONDS) s, no finding"
 
 # ---------------------------------------------------------------- lint and format
