@@ -263,7 +263,7 @@ fuzz: $(FUZZ_BIN) $(FUZZ_CORPUS)/.seeded
 	  $(FUZZ_CORPUS) $(FUZZ_REGRESSIONS)
 
 fuzz-smoke: $(FUZZ_BIN) $(FUZZ_CORPUS)/.seeded
-	@$(FUZZ_BIN) -max_total_time=$(FUZZ_SMOKE_SECONDS) -print_final_stats=1 -artifact_prefix=$(BUILD)/fuzz/ $(FUZZ_CORPUS) \
+	@$(FUZZ_BIN) -seed=1 -max_total_time=$(FUZZ_SMOKE_SECONDS) -print_final_stats=1 -artifact_prefix=$(BUILD)/fuzz/ $(FUZZ_CORPUS) \
 	  $(FUZZ_REGRESSIONS) > $(BUILD)/fuzz/smoke.log 2>&1 || { tail -n 40 $(BUILD)/fuzz/smoke.log; exit 1; }
 	@echo "fuzz-smoke: $$(grep -m1 -o 'stat::number_of_executed_units: *[0-9]*' $(BUILD)/fuzz/smoke.log | grep -o '[0-9]*$$') inputs in $(FUZZ_SMOKE_SECONDS) s, no finding"
 

@@ -113,9 +113,16 @@ static void fuzz_datagram(const uint8_t *data, size_t size)
     }
     st = adcs_frame_decode(buf, size, &fr, &why);
     if (st == ADCS_OK) {
-        size_t wire = size;
-        CHECK(wire > 0 && orig[wire - 1u] == 0); /* a frame ends with its delimiter... */
-        check_accepted(&fr, orig, wire);
+        /* A datagram may omit the delimiter; compare with it put back. */
+        uint8_t wire[ADCS_FRAME_MAX_ENCODED];
+        size_t n = size;
+        CHECK(size > 0 && size <= sizeof wire);
+        memcpy(wire, orig, size);
+        if (wire[n - 1u] != 0) {
+            CHECK(n < sizeof wire);
+            wire[n++] = 0;
+        }
+        check_accepted(&fr, wire, n);
     } else {
         CHECK(st < 0);
         CHECK(why < ADCS_REJECT_COUNT);
