@@ -39,7 +39,7 @@ GENERATED := common/include/adcs/messages.h common/src/messages.c
 UNIT_SRCS := $(sort $(wildcard tests/unit/test_*.c))
 UNIT_BINS := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(UNIT_SRCS))
 ASAN_BINS := $(patsubst tests/unit/%.c,$(BUILD)/asan/%,$(UNIT_SRCS))
-TEST_SUPPORT := tests/golden/golden_frames.c
+TEST_SUPPORT := tests/golden/golden_frames.c tests/golden/golden_limits.c
 
 HOST_OBJS := $(patsubst %.c,$(BUILD)/host/%.o,$(COMMON_SRCS) $(FIRMWARE_SRCS))
 ASAN_OBJS := $(patsubst %.c,$(BUILD)/asan/obj/%.o,$(COMMON_SRCS) $(FIRMWARE_SRCS))

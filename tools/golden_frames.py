@@ -3,7 +3,9 @@
 
 Writes ``tests/golden/golden_frames.c`` (the C test vectors declared in
 ``tests/golden/golden_frames.h``) and ``tests/golden/frames.txt`` (the same
-frames, one per line, for tools in other languages).
+frames, one per line, for tools in other languages), and
+``tests/golden/golden_limits.c`` (per-field boundary payloads declared in
+``tests/golden/golden_limits.h``, see :func:`build_limits`).
 
 The frames are encoded by ``tools/adcs_protocol.py``, an implementation
 independent of the generated C codec. Its COBS and CRC-32C are cross-checked,
@@ -22,9 +24,13 @@ them; by hand::
 from __future__ import annotations
 
 import argparse
+import decimal
+import fractions
 import math
 import random
+import struct
 import sys
+import tomllib
 from pathlib import Path
 from typing import Any
 
@@ -34,6 +40,7 @@ import adcs_protocol as ap  # noqa: E402
 REPO = Path(__file__).resolve().parent.parent
 DEFAULT_C = REPO / "tests" / "golden" / "golden_frames.c"
 DEFAULT_TXT = REPO / "tests" / "golden" / "frames.txt"
+DEFAULT_LIMITS_C = REPO / "tests" / "golden" / "golden_limits.c"
 REQUIREMENTS = "tools/requirements-tools.txt"
 
 #: The NaN gcc's NAN macro produces on x86-64 (and ARM): quiet, positive,
@@ -515,10 +522,343 @@ def render_txt(schema: ap.Schema, cases: list[dict[str, Any]]) -> str:
     return "\n".join(o) + "\n"
 
 
+# --------------------------------------------------------------------------
+# Per-field boundary payloads (tests/golden/golden_limits.c)
+#
+# For every constrained field of every message (a min or max, an enum, a
+# flag set, a bool, a count, or an f32 that must be finite), the first golden
+# sample of its message is encoded by the reference and the bytes of the
+# field's first element (and, for 2-D arrays, its last element) are replaced
+# by boundary values. The expected C status follows from the schema by the
+# rules below; every one is confirmed against the reference decoder, and any
+# disagreement stops the script.
+
+OK = "ADCS_OK"
+ERR_RANGE = "ADCS_ERR_RANGE"
+ERR_ENUM = "ADCS_ERR_ENUM"
+ERR_FLAGS = "ADCS_ERR_FLAGS"
+ERR_NONFINITE = "ADCS_ERR_NONFINITE"
+ERR_BOOL = "ADCS_ERR_BOOL"
+
+F32_NAN_BITS = NAN_BITS
+F32_PINF_BITS = 0x7F800000
+F32_NINF_BITS = 0xFF800000
+
+#: Width in bits and signedness of the integer wire types.
+_INT_WIRE = {"u8": (8, False), "u16": (16, False), "u32": (32, False), "u64": (64, False),
+             "i8": (8, True), "i16": (16, True), "i32": (32, True), "i64": (64, True)}
+_INT_PACK = {"u8": "B", "u16": "H", "u32": "I", "u64": "Q",
+             "i8": "b", "i16": "h", "i32": "i", "i64": "q"}
+
+
+def _f32_nearest(v: int | decimal.Decimal) -> float:
+    """The binary32 value nearest to the exact decimal ``v`` (ties to even),
+    as a C compiler rounds the literal ``v`` with an ``f`` suffix."""
+    q = fractions.Fraction(v)
+    x = ap.f32(float(q))
+    best = x
+    for y in (_f32_step(x, up=True), _f32_step(x, up=False)):
+        dy, db = abs(fractions.Fraction(y) - q), abs(fractions.Fraction(best) - q)
+        if dy < db or (dy == db and ap.f32_bits(y) % 2 == 0):
+            best = y
+    if not math.isfinite(best):
+        raise GoldenError(f"limit {v} does not fit binary32")
+    return best
+
+
+def _f32_step(x: float, up: bool) -> float:
+    """The neighbouring binary32 value of ``x`` towards +inf (``up``) or -inf."""
+    if x == 0.0:
+        return ap.f32_from_bits(0x00000001 if up else 0x80000001)
+    b = ap.f32_bits(x)
+    b = b + 1 if (x > 0) == up else b - 1
+    y = ap.f32_from_bits(b)
+    if not (y > x if up else y < x):
+        raise GoldenError(f"no binary32 neighbour of {x!r}")
+    return y
+
+
+def _raw_schema(path: Path | None) -> dict[str, Any]:
+    """The schema TOML with its floats as exact decimals."""
+    with open(path or ap.DEFAULT_SCHEMA_PATH, "rb") as fh:
+        return tomllib.load(fh, parse_float=decimal.Decimal)
+
+
+def _int_wire_type(raw: dict[str, Any], ftype: str) -> str:
+    if ftype.startswith("flags:"):
+        return next(fs["type"] for fs in raw["flags"] if fs["name"] == ftype[6:])
+    if ftype.startswith("enum:") or ftype == "bool":
+        return "u8"
+    return ftype
+
+
+def _variants(raw: dict[str, Any], rmsg: dict[str, Any], rf: dict[str, Any]
+              ) -> list[tuple[str, str, int | None, str]]:
+    """Boundary edits of one schema field, from the raw schema alone:
+    (label, kind of edit, wire value or None, expected status). The kinds are
+    ``f32`` (value is the binary32 bit pattern), ``int`` (the integer to
+    write) and ``count_full`` (re-encode the sample with the count at its
+    array's rows)."""
+    t = rf["type"]
+    out: list[tuple[str, str, int | None, str]] = []
+    counted = [a for a in rmsg["fields"] if a.get("count") == rf["name"]]
+    if counted:
+        if "min" in rf or "max" in rf or rf.get("dims"):
+            raise GoldenError(f"{rmsg['name']}.{rf['name']}: count field with limits or dims "
+                              f"is not supported by the limit generator")
+        rows = min(int(a["dims"][0]) for a in counted)
+        out.append((f"= {rows} (rows)", "count_full", rows, OK))
+        if rows + 1 <= 0xFF:
+            out.append((f"= {rows + 1} (rows+1)", "int", rows + 1, ERR_RANGE))
+        return out
+    if t == "f32":
+        if "min" in rf:
+            lo = _f32_nearest(rf["min"])
+            out.append(("at min", "f32", ap.f32_bits(lo), OK))
+            out.append(("below min", "f32", ap.f32_bits(_f32_step(lo, up=False)), ERR_RANGE))
+        if "max" in rf:
+            hi = _f32_nearest(rf["max"])
+            out.append(("at max", "f32", ap.f32_bits(hi), OK))
+            out.append(("above max", "f32", ap.f32_bits(_f32_step(hi, up=True)), ERR_RANGE))
+        allow = rf.get("nonfinite") == "allow"
+        if out or not allow:
+            nf = OK if allow else ERR_NONFINITE
+            out.append(("NaN", "f32", F32_NAN_BITS, nf))
+            out.append(("+Inf", "f32", F32_PINF_BITS, nf))
+            out.append(("-Inf", "f32", F32_NINF_BITS, nf))
+        return out
+    if t == "bool":
+        return [("= 0", "int", 0, OK), ("= 1", "int", 1, OK),
+                ("= 2", "int", 2, ERR_BOOL), ("= 255", "int", 255, ERR_BOOL)]
+    if t.startswith("enum:"):
+        defined = {int(v["value"]) for e in raw["enum"] if e["name"] == t[5:] for v in e["values"]}
+        undefined = [v for v in range(256) if v not in defined]
+        picks = sorted({undefined[0], 255} & set(undefined)) if undefined else []
+        return [(f"= {v} (undefined)", "int", v, ERR_ENUM) for v in picks]
+    if t.startswith("flags:"):
+        fs = next(x for x in raw["flags"] if x["name"] == t[6:])
+        width = _INT_WIRE[fs["type"]][0]
+        mask = 0
+        for b in fs["bits"]:
+            mask |= 1 << int(b["bit"])
+        out.append((f"= 0x{mask:X} (all defined bits)", "int", mask, OK))
+        for bit in range(width):
+            if not mask >> bit & 1:
+                out.append((f"bit {bit} (undefined)", "int", 1 << bit, ERR_FLAGS))
+        return out
+    if t in _INT_WIRE:
+        width, signed = _INT_WIRE[t]
+        t_lo, t_hi = (-(1 << (width - 1)), (1 << (width - 1)) - 1) if signed else (0, (1 << width) - 1)
+        if "min" in rf:
+            lo = int(rf["min"])
+            out.append(("at min", "int", lo, OK))
+            if lo - 1 >= t_lo:
+                out.append(("below min", "int", lo - 1, ERR_RANGE))
+        if "max" in rf:
+            hi = int(rf["max"])
+            out.append(("at max", "int", hi, OK))
+            if hi + 1 <= t_hi:
+                out.append(("above max", "int", hi + 1, ERR_RANGE))
+        return out
+    raise GoldenError(f"{rmsg['name']}.{rf['name']}: unknown type {t!r}")
+
+
+def _reference_constrained(md: ap.MessageDef) -> set[str]:
+    """The constrained fields of ``md`` as the reference's schema sees them."""
+    counts = {f.count for f in md.fields if f.count}
+    return {f.name for f in md.fields
+            if f.min is not None or f.max is not None or f.kind in ("enum", "flags", "bool")
+            or f.name in counts or (f.kind == "f32" and not f.nonfinite_allowed)}
+
+
+def _index_label(f: ap.FieldDef, k: int, rows: int) -> str:
+    if not f.dims:
+        return ""
+    dims = (rows,) + f.dims[1:]
+    idx = []
+    for d in reversed(dims):
+        idx.append(k % d)
+        k //= d
+    return "".join(f"[{i}]" for i in reversed(idx))
+
+
+def _edit_comment(f: ap.FieldDef, kind: str, value: int) -> str:
+    if kind == "f32":
+        x = ap.f32_from_bits(value)
+        return f"0x{value:08X} ({x!r})"
+    if kind == "count_full":
+        return f"{value}, payload re-encoded with {value} rows"
+    return f"{value}" if value < 10 else f"{value} (0x{value:X})"
+
+
+def _reference_verdict(schema: ap.Schema, md: ap.MessageDef, f: ap.FieldDef, payload: bytes,
+                       element: int | None, kind: str, value: int, expect: str) -> str | None:
+    """None if the reference decoder agrees with ``expect``, else why not."""
+    where = f"{md.name}.{f.name}"
+    try:
+        dec = schema.decode_payload(md.id, payload)
+    except ap.ProtocolError as exc:
+        if expect == OK:
+            return f"rule expects {OK}, reference rejects ({exc})"
+        if exc.reason != "value":
+            return f"rule expects {expect}, reference rejects with reason {exc.reason!r} ({exc})"
+        if any(a.count == f.name for a in md.fields):
+            tag = f"{where} = "
+        elif f.dims:
+            tag = f"{where}#{element}:"
+        else:
+            tag = f"{where}:"
+        if not exc.detail.startswith(tag):
+            return f"reference rejects, but not for {tag!r}: {exc.detail}"
+        return None
+    if expect != OK:
+        return f"rule expects {expect}, reference accepts"
+    # Accepted: the edited element must read back as written, and the
+    # message must re-encode to the same bytes.
+    got: Any = dec[f.name]
+    if f.dims:
+        got = _leaves(got)[element]
+    if kind == "f32":
+        if ap.f32_bits(got) != value:
+            return f"reference decodes 0x{ap.f32_bits(got):08X}, 0x{value:08X} written"
+    elif int(got) != value:
+        return f"reference decodes {got!r}, {value} written"
+    if schema.encode_payload(md.name, dec) != payload:
+        return "reference re-encodes the accepted payload differently"
+    return None
+
+
+def build_limits(schema: ap.Schema, schema_path: Path | None,
+                 cases: list[dict[str, Any]]) -> tuple[list[dict[str, Any]], list[str]]:
+    """Boundary payloads of every constrained field, and the covered fields."""
+    raw = _raw_schema(schema_path)
+    samples: dict[str, dict[str, Any]] = {}
+    for c in cases:
+        samples.setdefault(c["msg"].name, c)
+    limits: list[dict[str, Any]] = []
+    covered: list[str] = []
+    problems: list[str] = []
+    for rmsg in raw["message"]:
+        md = schema.message(rmsg["name"])
+        sample = samples[md.name]
+        base = schema.encode_payload(md.name, sample["values"])
+        counts = {f.count: sample["values"][f.count] for f in md.fields if f.count}
+        # Offset and on-wire element count of each field in the sample.
+        layout: dict[str, tuple[int, int]] = {}
+        off = 0
+        for f in md.fields:
+            n = f.elements if f.count is None else counts[f.count] * f.row_elements
+            layout[f.name] = (off, n)
+            off += n * f.size
+        if off != len(base):
+            raise GoldenError(f"{md.name}: layout of {off} bytes, sample payload {len(base)}")
+        constrained = []
+        for rf in rmsg["fields"]:
+            variants = _variants(raw, rmsg, rf)
+            if not variants:
+                continue
+            f = md.field(rf["name"])
+            constrained.append(f.name)
+            covered.append(f"{md.name}.{f.name}")
+            f_off, n = layout[f.name]
+            if n == 0:
+                raise GoldenError(f"{sample['name']}: no element of {f.name} on the wire")
+            rows = counts[f.count] if f.count else (f.dims[0] if f.dims else 1)
+            elements = [0, n - 1] if len(f.dims) >= 2 and n > 1 else [0]
+            wire = _int_wire_type(raw, rf["type"])
+            for element in elements:
+                label_idx = _index_label(f, element, rows)
+                for label, kind, value, expect in variants:
+                    if kind == "count_full":
+                        if element:
+                            continue
+                        values = dict(sample["values"])
+                        values[f.name] = value
+                        payload = schema.encode_payload(md.name, values)
+                    else:
+                        buf = bytearray(base)
+                        pos = f_off + element * f.size
+                        if kind == "f32":
+                            struct.pack_into("<I", buf, pos, value)
+                        else:
+                            struct.pack_into("<" + _INT_PACK[wire], buf, pos, value)
+                        payload = bytes(buf)
+                    name = f"{md.name}.{f.name}{label_idx} {label}"
+                    why = _reference_verdict(schema, md, f, payload,
+                                             element if f.dims else None, kind, value, expect)
+                    if why:
+                        problems.append(f"{name}: {why}")
+                    limits.append({"name": name, "msg": md, "payload": payload, "expect": expect,
+                                   "comment": f"{sample['name']} with {f.name}{label_idx} = "
+                                              f"{_edit_comment(f, kind, value)}"})
+        ref = _reference_constrained(md)
+        if set(constrained) != ref:
+            problems.append(f"{md.name}: constrained fields {sorted(constrained)} by the rules, "
+                            f"{sorted(ref)} by the reference schema")
+    if problems:
+        raise GoldenError("the limit rules and tools/adcs_protocol.py disagree:\n  "
+                          + "\n  ".join(problems))
+    names = [lc["name"] for lc in limits]
+    if len(set(names)) != len(names):
+        raise GoldenError("duplicate limit case names")
+    for n in names:
+        if any(ch in n for ch in '"\\?') or not n.isascii():
+            raise GoldenError(f"limit case name {n!r} cannot be a plain C string")
+    return limits, covered
+
+
+def render_limits_c(schema: ap.Schema, limits: list[dict[str, Any]], covered: list[str]) -> str:
+    o: list[str] = []
+    o.append("/*")
+    o.append(" * Generated by tools/golden_frames.py -- do not edit.")
+    o.append(" * Regenerate with `make golden` and review the diff.")
+    o.append(" *")
+    o.append(f" * Schema hash 0x{schema.hash:08X}, protocol version {schema.version}.")
+    o.append(" * Boundary payloads of every constrained field: the first golden sample of")
+    o.append(" * each message, encoded by tools/adcs_protocol.py, with one element of one")
+    o.append(" * field replaced. Every expected status agrees with that reference decoder")
+    o.append(" * (ADCS_OK: it accepts; any error: it rejects with reason \"value\").")
+    o.append(" */")
+    o.append('#include "golden_limits.h"')
+    o.append("")
+    o.append('#include "adcs/messages.h"')
+    o.append('#include "adcs/status.h"')
+    o.append("")
+    o.append(f"/* Constrained fields with at least one case below ({len(limits)} cases). */")
+    o.append(f"#define GOLDEN_LIMIT_FIELDS_COVERED {len(covered)}u")
+    o.append("")
+    for k, lc in enumerate(limits):
+        p = lc["payload"]
+        o.append(f"/* {lc['name']}: {lc['comment']} */")
+        o.append(f"static const uint8_t limit_{k}[{len(p)}] = {{")
+        for i in range(0, len(p), 12):
+            o.append("    " + ", ".join(f"0x{b:02X}" for b in p[i:i + 12]) + ",")
+        o.append("};")
+        o.append("")
+    o.append("const golden_limit_case_t golden_limit_cases[] = {")
+    for k, lc in enumerate(limits):
+        o.append(f'    {{ "{lc["name"]}", (uint8_t)ADCS_MSG_{lc["msg"].name.upper()}, '
+                 f"limit_{k}, sizeof limit_{k}, {lc['expect']} }},")
+    o.append("};")
+    o.append("")
+    o.append("const size_t golden_limit_case_count =")
+    o.append("    sizeof golden_limit_cases / sizeof golden_limit_cases[0];")
+    o.append("")
+    o.append("const size_t golden_limit_fields_covered = GOLDEN_LIMIT_FIELDS_COVERED;")
+    o.append("")
+    o.append("/* Covered fields: " + ", ".join(covered[:3]) + ",")
+    for i in range(3, len(covered), 3):
+        o.append(" *   " + ", ".join(covered[i:i + 3]) + ("," if i + 3 < len(covered) else ""))
+    o.append(" */")
+    return "\n".join(o) + "\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description="Generate tests/golden/golden_frames.c and frames.txt.")
     p.add_argument("--out", type=Path, default=DEFAULT_C, help=f"C output (default {DEFAULT_C.relative_to(REPO)})")
     p.add_argument("--txt", type=Path, default=DEFAULT_TXT, help=f"text output (default {DEFAULT_TXT.relative_to(REPO)})")
+    p.add_argument("--limits-out", type=Path, default=DEFAULT_LIMITS_C,
+                   help=f"C boundary payloads (default {DEFAULT_LIMITS_C.relative_to(REPO)})")
     p.add_argument("--schema", type=Path, default=None, help="schema TOML (default: the repository's)")
     p.add_argument("--check", action="store_true", help="compare with the files instead of writing; exit 1 if stale")
     p.add_argument("-q", "--quiet", action="store_true")
@@ -528,10 +868,12 @@ def main(argv: list[str] | None = None) -> int:
         check_primitives(pypi_cobs, pypi_crc32c)
         schema = ap.load_schema(args.schema)
         cases = build_frames(schema, pypi_cobs, pypi_crc32c)
+        limits, covered = build_limits(schema, args.schema, cases)
     except (GoldenError, ap.ProtocolError) as exc:
         print(f"golden_frames.py: error: {exc}", file=sys.stderr)
         return 2
-    outputs = {args.out: render_c(schema, cases), args.txt: render_txt(schema, cases)}
+    outputs = {args.out: render_c(schema, cases), args.txt: render_txt(schema, cases),
+               args.limits_out: render_limits_c(schema, limits, covered)}
     if args.check:
         stale = [str(path) for path, text in outputs.items()
                  if not path.exists() or path.read_text() != text]
@@ -547,7 +889,8 @@ def main(argv: list[str] | None = None) -> int:
         for c in cases:
             print(f"  {c['name']:<26} id {c['msg'].id}  seq 0x{c['seq']:04X}  "
                   f"payload {c['payload_len']:3d}  frame {len(c['frame']):3d}")
-        print(f"wrote {args.out} and {args.txt}")
+        print(f"{len(limits)} limit cases over {len(covered)} constrained fields")
+        print(f"wrote {args.out}, {args.txt} and {args.limits_out}")
     return 0
 
 
