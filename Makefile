@@ -184,7 +184,7 @@ RESULTS := $(BUILD)/test-results.txt
 
 # Each step prints its own line; a failing step stops the run. The last line
 # sums every test and check: "total: N passed, M failed".
-test: $(DEPS_STAMP)
+test: deps
 	@mkdir -p $(BUILD) && rm -f $(RESULTS)
 	@$(MAKE) --no-print-directory check-generated && echo "checks 1 0" >> $(RESULTS)
 	@$(MAKE) --no-print-directory check-headers && echo "checks 1 0" >> $(RESULTS)
