@@ -269,7 +269,6 @@ fuzz-smoke: $(FUZZ_BIN) $(FUZZ_CORPUS)/.seeded
 
 # ---------------------------------------------------------------- lint and format
 
-LINT_SRCS := $(filter-out common/src/messages.c,$(COMMON_SRCS)) $(FIRMWARE_SRCS)
 FORMAT_SRCS := $(filter-out $(GENERATED),$(COMMON_SRCS) $(COMMON_HDRS) $(FIRMWARE_SRCS) \
                $(FIRMWARE_HDRS)) $(UNIT_SRCS) $(wildcard tests/unit/*.h) tests/fuzz/fuzz_rx.c
 
