@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 INT_TYPES = {
-    # name: (C type, size, min, max, put/get suffix)
+    # name: (C type, size in bytes, min, max)
     "u8": ("uint8_t", 1, 0, 2**8 - 1),
     "u16": ("uint16_t", 2, 0, 2**16 - 1),
     "u32": ("uint32_t", 4, 0, 2**32 - 1),
@@ -380,9 +380,6 @@ def load_schema(path: Path) -> Schema:
             fields.append(fld)
         if not fields:
             raise SchemaError(f"message {mname}: no fields")
-        for f in fields:
-            if f.count is not None and any(x.count for x in fields if x is not f and x.name == f.name):
-                raise SchemaError(f"message {mname}: bad count")
         msg = Message(mname, mid, m.get("doc", ""), fields)
         if msg.max_size + FRAME_OVERHEAD_RAW > MAX_RAW_SINGLE_COBS_BLOCK:
             raise SchemaError(
@@ -548,7 +545,7 @@ def gen_header(s: Schema) -> str:
 # --------------------------------------------------------------------------- source
 
 
-def _checks(f: Field, acc: str, m: Message) -> list[str]:
+def _checks(f: Field, acc: str) -> list[str]:
     """C statements validating element `acc` of field f; each returns a status."""
     out: list[str] = []
     if f.type == "f32":
@@ -684,7 +681,7 @@ def gen_source(s: Schema) -> str:
         for f in m.fields:
             # A count field carries max = rows (set by load_schema) and precedes its
             # array, so its own range check runs before the array loop uses it.
-            chk = _checks(f, "{E}", m)
+            chk = _checks(f, "{E}")
             if chk:
                 body += _loop(f, chk, "m", "    ")
         if _uses_i(m) and any("for (i" in b for b in body):
