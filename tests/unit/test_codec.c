@@ -7,23 +7,6 @@
 #include "golden_frames.h"
 #include "test_support.h"
 
-static const golden_case_t *find_case(const char *name)
-{
-    size_t k;
-    for (k = 0; k < golden_case_count; k++) {
-        if (strcmp(golden_cases[k].name, name) == 0) {
-            return &golden_cases[k];
-        }
-    }
-    fail_msg("no golden case %s", name);
-    return NULL;
-}
-
-static void sample(const char *name, adcs_msg_t *msg)
-{
-    find_case(name)->fill(msg);
-}
-
 /* Encode msg's payload into buf; returns its length. */
 static size_t payload_of(const adcs_msg_t *msg, uint8_t *buf, size_t cap)
 {
@@ -65,7 +48,7 @@ static void round_trip_preserves_values(void **state)
     uint8_t buf[ADCS_MSG_MAX_PAYLOAD];
     size_t n;
     (void)state;
-    sample("sensor_packet_6_diodes", &in);
+    golden_sample("sensor_packet_6_diodes", &in);
     n = payload_of(&in, buf, sizeof buf);
     assert_int_equal(adcs_msg_decode(ADCS_MSG_SENSOR_PACKET, buf, n, &out), ADCS_OK);
     assert_true(out.u.sensor_packet.t_us == in.u.sensor_packet.t_us);
@@ -77,7 +60,7 @@ static void round_trip_preserves_values(void **state)
     assert_int_equal(out.u.sensor_packet.valid, in.u.sensor_packet.valid);
     assert_int_equal(out.u.sensor_packet.coil_on, in.u.sensor_packet.coil_on);
 
-    sample("box_measurement", &in);
+    golden_sample("box_measurement", &in);
     n = payload_of(&in, buf, sizeof buf);
     assert_int_equal(adcs_msg_decode(ADCS_MSG_BOX_MEASUREMENT, buf, n, &out), ADCS_OK);
     assert_memory_equal(out.u.box_measurement.panel_mag_nT, in.u.box_measurement.panel_mag_nT,
@@ -122,39 +105,39 @@ static void encoder_rejects_out_of_range(void **state)
     size_t n = 0;
     (void)state;
 
-    sample("sensor_packet_6_diodes", &m);
+    golden_sample("sensor_packet_6_diodes", &m);
     m.u.sensor_packet.n_diodes = 9;
     assert_int_equal(adcs_msg_encode(&m, buf, sizeof buf, &n), ADCS_ERR_RANGE);
 
-    sample("sensor_packet_6_diodes", &m);
+    golden_sample("sensor_packet_6_diodes", &m);
     m.u.sensor_packet.gyro_B_rad_s[2] = 200.0f;
     assert_int_equal(adcs_msg_encode(&m, buf, sizeof buf, &n), ADCS_ERR_RANGE);
 
-    sample("sensor_packet_6_diodes", &m);
+    golden_sample("sensor_packet_6_diodes", &m);
     m.u.sensor_packet.valid = 0x80u;
     assert_int_equal(adcs_msg_encode(&m, buf, sizeof buf, &n), ADCS_ERR_FLAGS);
 
-    sample("telemetry", &m);
+    golden_sample("telemetry", &m);
     m.u.telemetry.q_BN[0] = NAN;
     assert_int_equal(adcs_msg_encode(&m, buf, sizeof buf, &n), ADCS_ERR_NONFINITE);
 
-    sample("telemetry", &m);
+    golden_sample("telemetry", &m);
     m.u.telemetry.cov_diag[3] = -1.0f;
     assert_int_equal(adcs_msg_encode(&m, buf, sizeof buf, &n), ADCS_ERR_RANGE);
 
-    sample("telemetry", &m);
+    golden_sample("telemetry", &m);
     m.u.telemetry.mag_cal_progress_pct = 101;
     assert_int_equal(adcs_msg_encode(&m, buf, sizeof buf, &n), ADCS_ERR_RANGE);
 
-    sample("telemetry", &m);
+    golden_sample("telemetry", &m);
     m.u.telemetry.mode = (adcs_adcs_mode_t)42;
     assert_int_equal(adcs_msg_encode(&m, buf, sizeof buf, &n), ADCS_ERR_ENUM);
 
-    sample("actuator_command_dipole", &m);
+    golden_sample("actuator_command_dipole", &m);
     m.u.actuator_command.on_time_us = 10000001u;
     assert_int_equal(adcs_msg_encode(&m, buf, sizeof buf, &n), ADCS_ERR_RANGE);
 
-    sample("box_command", &m);
+    golden_sample("box_command", &m);
     m.u.box_command.led_duty[5] = 1.5f;
     assert_int_equal(adcs_msg_encode(&m, buf, sizeof buf, &n), ADCS_ERR_RANGE);
 
@@ -170,7 +153,7 @@ static void nonfinite_sensor_values_pass_through(void **state)
     uint8_t buf[ADCS_MSG_MAX_PAYLOAD];
     size_t n;
     (void)state;
-    sample("sensor_packet_6_diodes", &m);
+    golden_sample("sensor_packet_6_diodes", &m);
     m.u.sensor_packet.mag_B_nT[1] = NAN;
     m.u.sensor_packet.diode_current_uA[4] = INFINITY;
     n = payload_of(&m, buf, sizeof buf);
@@ -185,7 +168,7 @@ static void encoder_needs_room(void **state)
     uint8_t buf[ADCS_MSG_MAX_PAYLOAD];
     size_t n = 0;
     (void)state;
-    sample("telemetry", &m);
+    golden_sample("telemetry", &m);
     assert_int_equal(adcs_msg_encode(&m, buf, 124, &n), ADCS_ERR_NOSPACE);
     assert_int_equal(adcs_msg_encode(&m, buf, 125, &n), ADCS_OK);
     assert_int_equal(adcs_msg_encode(NULL, buf, sizeof buf, &n), ADCS_ERR_ARG);
@@ -214,7 +197,7 @@ static void decoder_error_returns(void **state)
     (void)state;
 
     /* length: too short, too long, and a count that disagrees with the length */
-    sample("sensor_packet_6_diodes", &m);
+    golden_sample("sensor_packet_6_diodes", &m);
     n = payload_of(&m, buf, sizeof buf);
     expect_decode(ADCS_MSG_SENSOR_PACKET, buf, n - 1u, ADCS_ERR_LENGTH);
     buf[n] = 0;
@@ -237,7 +220,7 @@ static void decoder_error_returns(void **state)
     expect_decode(ADCS_MSG_SENSOR_PACKET, ed, n, ADCS_ERR_FLAGS);
 
     /* undefined enum: heartbeat.node at offset 8 */
-    sample("heartbeat", &m);
+    golden_sample("heartbeat", &m);
     n = payload_of(&m, buf, sizeof buf);
     buf[8] = 0;
     expect_decode(ADCS_MSG_HEARTBEAT, buf, n, ADCS_ERR_ENUM);
@@ -245,7 +228,7 @@ static void decoder_error_returns(void **state)
     expect_decode(ADCS_MSG_HEARTBEAT, buf, n, ADCS_ERR_ENUM);
 
     /* non-finite where finite is required: telemetry.q_BN[0] at offset 13 */
-    sample("telemetry", &m);
+    golden_sample("telemetry", &m);
     n = payload_of(&m, buf, sizeof buf);
     memcpy(ed, buf, n);
     ed[13] = 0x00;
@@ -286,7 +269,7 @@ static void sizes_and_names(void **state)
     assert_true(adcs_cmd_result_valid(ADCS_CMD_RESULT_OK));
     assert_false(adcs_cmd_opcode_valid(0));
     assert_string_equal(adcs_status_name(ADCS_ERR_HASH), "ADCS_ERR_HASH");
-    sample("sensor_packet_8_diodes", &m);
+    golden_sample("sensor_packet_8_diodes", &m);
     assert_int_equal(adcs_sensor_packet_size(&m.u.sensor_packet), 81);
     m.u.sensor_packet.n_diodes = 200;
     assert_int_equal(adcs_sensor_packet_size(&m.u.sensor_packet), 0);

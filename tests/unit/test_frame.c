@@ -8,18 +8,6 @@
 #include "golden_frames.h"
 #include "test_support.h"
 
-static void sample(const char *name, adcs_msg_t *msg)
-{
-    size_t k;
-    for (k = 0; k < golden_case_count; k++) {
-        if (strcmp(golden_cases[k].name, name) == 0) {
-            golden_cases[k].fill(msg);
-            return;
-        }
-    }
-    fail_msg("no golden case %s", name);
-}
-
 static adcs_frame_header_t good_header(uint8_t id, uint16_t seq)
 {
     adcs_frame_header_t h;
@@ -52,7 +40,7 @@ static int decode_copy(const uint8_t *frame, size_t n, adcs_reject_t *why)
 static void heartbeat_payload(uint8_t *p, size_t *n)
 {
     adcs_msg_t m;
-    sample("heartbeat", &m);
+    golden_sample("heartbeat", &m);
     assert_int_equal(adcs_msg_encode(&m, p, ADCS_MSG_MAX_PAYLOAD, n), ADCS_OK);
 }
 
@@ -63,7 +51,7 @@ static void round_trip_and_overhead(void **state)
     size_t n = 0;
     adcs_frame_t fr;
     (void)state;
-    sample("telemetry", &m);
+    golden_sample("telemetry", &m);
     assert_int_equal(adcs_frame_encode_msg(&m, 0xBEEF, out, sizeof out, &n), ADCS_OK);
     assert_int_equal(n, ADCS_TELEMETRY_MAX_SIZE + 15u);
     assert_int_equal(n, ADCS_FRAME_MAX_ENCODED);
@@ -210,7 +198,7 @@ static void rejects_wrong_length(void **state)
         adcs_msg_t m;
         uint8_t big[ADCS_FRAME_MAX_ENCODED + 8];
         uint8_t r2[ADCS_FRAME_MAX_RAW + 8];
-        sample("sensor_packet_6_diodes", &m);
+        golden_sample("sensor_packet_6_diodes", &m);
         assert_int_equal(adcs_frame_encode_msg(&m, 5, big, sizeof big, &n), ADCS_OK);
         assert_int_equal(adcs_cobs_decode(big, n - 1u, r2, sizeof r2, &rn), ADCS_OK);
         r2[9 + 32] = 5; /* n_diodes */
@@ -271,7 +259,7 @@ static void rejects_oversized(void **state)
         uint8_t out[ADCS_FRAME_MAX_ENCODED];
         size_t n = 0;
         int r = 0;
-        sample("telemetry", &m);
+        golden_sample("telemetry", &m);
         assert_int_equal(adcs_frame_encode_msg(&m, 1, out, sizeof out, &n), ADCS_OK);
         assert_int_equal(adcs_rx_feed(&rx, out, n, &fr, &r), n);
         assert_int_equal(r, 1);

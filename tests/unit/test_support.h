@@ -8,6 +8,9 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <cmocka.h>
+#include <string.h>
+
+#include "golden_frames.h"
 
 typedef struct {
     uint64_t s;
@@ -29,6 +32,19 @@ static inline uint64_t test_rng_next(test_rng_t *r)
 static inline uint32_t test_rng_below(test_rng_t *r, uint32_t n)
 {
     return (uint32_t)(test_rng_next(r) % n);
+}
+
+/* Fill msg with the golden sample called name; fails the test if there is none. */
+static inline void golden_sample(const char *name, adcs_msg_t *msg)
+{
+    size_t k;
+    for (k = 0; k < golden_case_count; k++) {
+        if (strcmp(golden_cases[k].name, name) == 0) {
+            golden_cases[k].fill(msg);
+            return;
+        }
+    }
+    fail_msg("no golden case %s", name);
 }
 
 #endif
