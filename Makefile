@@ -60,6 +60,7 @@ SIM_CXXFLAGS := $(WARN_CXX) -O2 -g -Ihost_sim/include $(INCLUDES) -Ifirmware -is
 SIM_LIBS := -lerfa -lm
 SIM_LIB_SRCS := $(sort $(filter-out host_sim/src/cli/%,$(shell find host_sim/src -name '*.cpp' 2>/dev/null)))
 SIM_CLI_SRCS := $(sort $(wildcard host_sim/src/cli/*.cpp))
+SIM_HDRS := $(sort $(shell find host_sim/include -name '*.hpp' 2>/dev/null))
 SIM_LIB_OBJS := $(patsubst %.cpp,$(BUILD)/sim/%.o,$(SIM_LIB_SRCS))
 SIM_CLI_OBJS := $(patsubst %.cpp,$(BUILD)/sim/%.o,$(SIM_CLI_SRCS))
 SIM_LIB := $(BUILD)/libadcs_sim.a
@@ -332,7 +333,7 @@ fuzz-smoke: $(FUZZ_BIN) $(FUZZ_CORPUS)/.seeded
 FORMAT_SRCS := $(filter-out $(GENERATED),$(COMMON_SRCS) $(COMMON_HDRS) $(FIRMWARE_SRCS) \
                $(FIRMWARE_HDRS)) $(UNIT_SRCS) $(wildcard tests/unit/*.h) tests/fuzz/fuzz_rx.c \
                $(SIM_LIB_SRCS) $(SIM_CLI_SRCS) $(wildcard host_sim/src/cli/*.hpp) \
-               $(wildcard host_sim/include/adcs_sim/*.hpp) $(SIM_TEST_SRCS) $(wildcard tests/sim/*.hpp) \
+               $(SIM_HDRS) $(SIM_TEST_SRCS) $(wildcard tests/sim/*.hpp) \
                $(BENCH_SRCS)
 
 lint: $(GENERATED) format-check | $(DEPS_STAMP)

@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "adcs_sim/albedo.hpp"
-#include "adcs_sim/attitude.hpp"
-#include "adcs_sim/ephemeris.hpp"
-#include "adcs_sim/sensors.hpp"
+#include "adcs_sim/env/albedo.hpp"
+#include "adcs_sim/dynamics/attitude.hpp"
+#include "adcs_sim/env/ephemeris.hpp"
+#include "adcs_sim/sensors/sensors.hpp"
 #include <time.h>
 
 namespace

@@ -5,10 +5,10 @@
 #include <cstdio>
 
 #include "bench_timer.hpp"
-#include "adcs_sim/eop.hpp"
-#include "adcs_sim/ephemeris.hpp"
-#include "adcs_sim/frames.hpp"
-#include "adcs_sim/igrf.hpp"
+#include "adcs_sim/env/eop.hpp"
+#include "adcs_sim/env/ephemeris.hpp"
+#include "adcs_sim/env/frames.hpp"
+#include "adcs_sim/env/igrf.hpp"
 
 namespace
 {

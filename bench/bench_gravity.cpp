@@ -5,8 +5,8 @@
 #include <vector>
 
 #include "bench_timer.hpp"
-#include "adcs_sim/data_path.hpp"
-#include "adcs_sim/gravity.hpp"
+#include "adcs_sim/env/data_path.hpp"
+#include "adcs_sim/env/gravity.hpp"
 
 namespace
 {

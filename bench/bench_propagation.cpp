@@ -9,11 +9,11 @@
 #include <memory>
 
 #include "bench_timer.hpp"
-#include "adcs_sim/igrf.hpp"
-#include "adcs_sim/kepler.hpp"
-#include "adcs_sim/orbit_models.hpp"
-#include "adcs_sim/propagator.hpp"
-#include "adcs_sim/time.hpp"
+#include "adcs_sim/env/igrf.hpp"
+#include "adcs_sim/dynamics/kepler.hpp"
+#include "adcs_sim/dynamics/orbit_models.hpp"
+#include "adcs_sim/dynamics/propagator.hpp"
+#include "adcs_sim/env/time.hpp"
 
 using namespace adcs::sim;
 using Clock = std::chrono::steady_clock;

@@ -22,7 +22,7 @@ SIM_CXXFLAGS += -isystem $(LCM_INCLUDE)
 SIM_LIBS += -llcm
 
 # Every object that includes an lcm-gen header waits for them.
-LCM_USERS := $(BUILD)/sim/host_sim/src/lcm_telemetry.o
+LCM_USERS := $(BUILD)/sim/host_sim/src/eval/lcm_telemetry.o
 $(LCM_USERS): $(LCM_STAMP)
 
 # Java classes of the same types for lcm-spy (docs/lcm.md):

@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "adcs_sim/albedo.hpp"
+#include "adcs_sim/env/albedo.hpp"
 #include "env_test_support.hpp"
 
 using namespace adcs::sim;

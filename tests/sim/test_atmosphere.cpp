@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "adcs_sim/atmosphere.hpp"
+#include "adcs_sim/env/atmosphere.hpp"
 #include "forces_test_util.hpp"
 
 // cmocka last: its fail() macro would clash with the C++ standard headers.

@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "adcs_sim/attitude.hpp"
-#include "adcs_sim/integrators.hpp"
+#include "adcs_sim/dynamics/attitude.hpp"
+#include "adcs_sim/dynamics/integrators.hpp"
 #include "estimation/att_math.h"
 
 // cmocka last: its fail() macro clashes with <ios>.

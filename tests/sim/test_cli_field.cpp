@@ -3,9 +3,9 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "adcs_sim/eop.hpp"
-#include "adcs_sim/frames.hpp"
-#include "adcs_sim/igrf.hpp"
+#include "adcs_sim/env/eop.hpp"
+#include "adcs_sim/env/frames.hpp"
+#include "adcs_sim/env/igrf.hpp"
 #include "env_test_support.hpp"
 
 using namespace adcs::sim;

@@ -7,10 +7,10 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "adcs_sim/kepler.hpp"
-#include "adcs_sim/orbit_models.hpp"
-#include "adcs_sim/propagator.hpp"
-#include "adcs_sim/time.hpp"
+#include "adcs_sim/dynamics/kepler.hpp"
+#include "adcs_sim/dynamics/orbit_models.hpp"
+#include "adcs_sim/dynamics/propagator.hpp"
+#include "adcs_sim/env/time.hpp"
 #include "env_test_support.hpp"
 
 using namespace adcs::sim;

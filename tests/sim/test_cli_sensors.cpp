@@ -11,11 +11,11 @@
 #include <sstream>
 #include <string>
 
-#include "adcs_sim/albedo.hpp"
-#include "adcs_sim/ephemeris.hpp"
-#include "adcs_sim/eop.hpp"
-#include "adcs_sim/frames.hpp"
-#include "adcs_sim/time.hpp"
+#include "adcs_sim/env/albedo.hpp"
+#include "adcs_sim/env/ephemeris.hpp"
+#include "adcs_sim/env/eop.hpp"
+#include "adcs_sim/env/frames.hpp"
+#include "adcs_sim/env/time.hpp"
 #include "env_test_support.hpp"
 
 using envtest::CliRun;

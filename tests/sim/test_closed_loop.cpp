@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "adcs/messages.h"
-#include "adcs_sim/estimator_eval.hpp"
+#include "adcs_sim/eval/estimator_eval.hpp"
 #include "env_test_support.hpp"
 
 using namespace adcs::sim;

@@ -2,7 +2,7 @@
 // (tools/golden/gen_ephemeris.py), 2020-2030.
 #include <cmath>
 
-#include "adcs_sim/ephemeris.hpp"
+#include "adcs_sim/env/ephemeris.hpp"
 #include "env_test_support.hpp"
 
 using namespace adcs::sim;

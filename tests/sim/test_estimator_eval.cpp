@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "adcs_sim/estimator_eval.hpp"
+#include "adcs_sim/eval/estimator_eval.hpp"
 #include "env_test_support.hpp"
 
 using namespace adcs::sim;

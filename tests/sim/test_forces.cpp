@@ -7,7 +7,7 @@
 
 #include <Eigen/Geometry>
 
-#include "adcs_sim/forces.hpp"
+#include "adcs_sim/dynamics/forces.hpp"
 #include "forces_test_util.hpp"
 
 // cmocka last: its fail() macro would clash with the C++ standard headers.

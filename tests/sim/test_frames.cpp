@@ -3,8 +3,8 @@
 #include <chrono>
 #include <cmath>
 
-#include "adcs_sim/eop.hpp"
-#include "adcs_sim/frames.hpp"
+#include "adcs_sim/env/eop.hpp"
+#include "adcs_sim/env/frames.hpp"
 #include "env_test_support.hpp"
 
 using namespace adcs::sim;

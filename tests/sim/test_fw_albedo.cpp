@@ -11,7 +11,7 @@
 #include <random>
 
 #include "adcs/status.h"
-#include "adcs_sim/albedo.hpp"
+#include "adcs_sim/env/albedo.hpp"
 #include "env_test_support.hpp"
 #include "models/albedo.h"
 

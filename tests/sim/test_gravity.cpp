@@ -6,8 +6,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "adcs_sim/data_path.hpp"
-#include "adcs_sim/gravity.hpp"
+#include "adcs_sim/env/data_path.hpp"
+#include "adcs_sim/env/gravity.hpp"
 #include "forces_test_util.hpp"
 
 // cmocka last: its fail() macro would clash with the C++ standard headers.

@@ -2,9 +2,9 @@
 // validity and extrapolation rules, table errors, poles.
 #include <cmath>
 
-#include "adcs_sim/data_path.hpp"
-#include "adcs_sim/frames.hpp"
-#include "adcs_sim/igrf.hpp"
+#include "adcs_sim/env/data_path.hpp"
+#include "adcs_sim/env/frames.hpp"
+#include "adcs_sim/env/igrf.hpp"
 #include "env_test_support.hpp"
 
 using namespace adcs::sim;

@@ -7,8 +7,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "adcs_sim/integrators.hpp"
-#include "adcs_sim/kepler.hpp"
+#include "adcs_sim/dynamics/integrators.hpp"
+#include "adcs_sim/dynamics/kepler.hpp"
 
 // cmocka last: its fail() macro clashes with <ios>.
 #include <stdarg.h>

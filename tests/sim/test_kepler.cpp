@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "adcs_sim/kepler.hpp"
+#include "adcs_sim/dynamics/kepler.hpp"
 
 // cmocka last: its fail() macro clashes with <ios>.
 #include <stdarg.h>

@@ -10,7 +10,7 @@
 #include <unistd.h>
 
 #include "adcs_lcm/support.hpp"
-#include "adcs_sim/lcm_telemetry.hpp"
+#include "adcs_sim/eval/lcm_telemetry.hpp"
 #include "env_test_support.hpp"
 
 using namespace adcs::sim;

@@ -11,8 +11,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "adcs_sim/magnetorquer.hpp"
-#include "adcs_sim/sensors.hpp"
+#include "adcs_sim/sensors/magnetorquer.hpp"
+#include "adcs_sim/sensors/sensors.hpp"
 #include "env_test_support.hpp"
 
 using namespace adcs::sim;

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "adcs_sim/montecarlo.hpp"
+#include "adcs_sim/eval/montecarlo.hpp"
 #include "adcs_sim/random.hpp"
 #include "env_test_support.hpp"
 

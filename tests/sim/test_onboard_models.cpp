@@ -9,10 +9,10 @@
 #include <random>
 
 #include "adcs/status.h"
-#include "adcs_sim/ephemeris.hpp"
-#include "adcs_sim/frames.hpp"
-#include "adcs_sim/igrf.hpp"
-#include "adcs_sim/time.hpp"
+#include "adcs_sim/env/ephemeris.hpp"
+#include "adcs_sim/env/frames.hpp"
+#include "adcs_sim/env/igrf.hpp"
+#include "adcs_sim/env/time.hpp"
 #include "models/frames.h"
 #include "models/igrf.h"
 #include "models/sun.h"

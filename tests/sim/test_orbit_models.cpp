@@ -8,11 +8,11 @@
 #include <memory>
 #include <stdexcept>
 
-#include "adcs_sim/data_path.hpp"
-#include "adcs_sim/kepler.hpp"
-#include "adcs_sim/orbit_models.hpp"
-#include "adcs_sim/propagator.hpp"
-#include "adcs_sim/time.hpp"
+#include "adcs_sim/env/data_path.hpp"
+#include "adcs_sim/dynamics/kepler.hpp"
+#include "adcs_sim/dynamics/orbit_models.hpp"
+#include "adcs_sim/dynamics/propagator.hpp"
+#include "adcs_sim/env/time.hpp"
 
 // cmocka last: its fail() macro clashes with <ios>.
 #include <stdarg.h>

@@ -12,9 +12,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "adcs_sim/orbit_models.hpp"
-#include "adcs_sim/propagator.hpp"
-#include "adcs_sim/time.hpp"
+#include "adcs_sim/dynamics/orbit_models.hpp"
+#include "adcs_sim/dynamics/propagator.hpp"
+#include "adcs_sim/env/time.hpp"
 
 // cmocka last: its fail() macro clashes with <ios>.
 #include <stdarg.h>

@@ -9,8 +9,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "adcs_sim/kepler.hpp"
-#include "adcs_sim/propagator.hpp"
+#include "adcs_sim/dynamics/kepler.hpp"
+#include "adcs_sim/dynamics/propagator.hpp"
 
 // cmocka last: its fail() macro clashes with <ios>.
 #include <stdarg.h>

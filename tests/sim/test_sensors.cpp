@@ -14,9 +14,9 @@
 
 #include "adcs/messages.h"
 #include "adcs/status.h"
-#include "adcs_sim/albedo.hpp"
-#include "adcs_sim/ephemeris.hpp"
-#include "adcs_sim/sensors.hpp"
+#include "adcs_sim/env/albedo.hpp"
+#include "adcs_sim/env/ephemeris.hpp"
+#include "adcs_sim/sensors/sensors.hpp"
 #include "env_test_support.hpp"
 
 using namespace adcs::sim;

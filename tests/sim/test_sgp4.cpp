@@ -9,10 +9,10 @@
 // TEME -> GCRF: against skyfield's TEME frame (teme_gcrs.csv). Every threshold
 // sits just above the measured value (docs/models/sgp4.md) and far below the
 // metre level that orbit initialisation needs.
-#include "adcs_sim/sgp4.hpp"
-#include "adcs_sim/teme.hpp"
-#include "adcs_sim/time.hpp"
-#include "adcs_sim/tle.hpp"
+#include "adcs_sim/dynamics/sgp4.hpp"
+#include "adcs_sim/dynamics/teme.hpp"
+#include "adcs_sim/env/time.hpp"
+#include "adcs_sim/dynamics/tle.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 // Time scales: UTC -> TAI -> TT offsets, leap seconds, ISO 8601 parsing.
 #include <cmath>
 
-#include "adcs_sim/time.hpp"
+#include "adcs_sim/env/time.hpp"
 #include "env_test_support.hpp"
 
 using namespace adcs::sim;

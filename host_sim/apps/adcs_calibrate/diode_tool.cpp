@@ -6,8 +6,8 @@
 #include <cstdio>
 
 #include "adcs/status.h"
-#include "adcs_sim/ephemeris.hpp"
-#include "adcs_sim/time.hpp"
+#include "adcs_sim/env/ephemeris.hpp"
+#include "adcs_sim/env/time.hpp"
 #include "estimation/sun_sensor.h"
 
 namespace adcs::calibrate

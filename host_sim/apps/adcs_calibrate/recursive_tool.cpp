@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "adcs/status.h"
-#include "adcs_sim/ephemeris.hpp"
-#include "adcs_sim/time.hpp"
+#include "adcs_sim/env/ephemeris.hpp"
+#include "adcs_sim/env/time.hpp"
 #include "calibration/diode_cal.h"
 #include "calibration/mag_cal.h"
 #include "csv.hpp"

@@ -13,11 +13,11 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "adcs_sim/albedo.hpp"
-#include "adcs_sim/ephemeris.hpp"
-#include "adcs_sim/eop.hpp"
-#include "adcs_sim/frames.hpp"
-#include "adcs_sim/time.hpp"
+#include "adcs_sim/env/albedo.hpp"
+#include "adcs_sim/env/ephemeris.hpp"
+#include "adcs_sim/env/eop.hpp"
+#include "adcs_sim/env/frames.hpp"
+#include "adcs_sim/env/time.hpp"
 #include "commands.hpp"
 
 namespace adcs::sim::cli

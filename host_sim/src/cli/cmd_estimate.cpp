@@ -4,7 +4,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "adcs_sim/estimator_eval.hpp"
+#include "adcs_sim/eval/estimator_eval.hpp"
 #include "commands.hpp"
 
 namespace adcs::sim::cli

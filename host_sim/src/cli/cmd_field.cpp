@@ -13,10 +13,10 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "adcs_sim/eop.hpp"
-#include "adcs_sim/frames.hpp"
-#include "adcs_sim/igrf.hpp"
-#include "adcs_sim/time.hpp"
+#include "adcs_sim/env/eop.hpp"
+#include "adcs_sim/env/frames.hpp"
+#include "adcs_sim/env/igrf.hpp"
+#include "adcs_sim/env/time.hpp"
 #include "commands.hpp"
 
 namespace adcs::sim::cli

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "adcs_sim/lcm_telemetry.hpp"
+#include "adcs_sim/eval/lcm_telemetry.hpp"
 #include "commands.hpp"
 
 namespace adcs::sim::cli

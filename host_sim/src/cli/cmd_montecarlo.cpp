@@ -12,7 +12,7 @@
 #include <unistd.h>
 #include <vector>
 
-#include "adcs_sim/montecarlo.hpp"
+#include "adcs_sim/eval/montecarlo.hpp"
 #include "adcs_sim/sil/scenario.hpp"
 #include "commands.hpp"
 

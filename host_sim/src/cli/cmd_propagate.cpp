@@ -9,13 +9,13 @@
 #include <string>
 #include <vector>
 
-#include "adcs_sim/eop.hpp"
-#include "adcs_sim/kepler.hpp"
-#include "adcs_sim/orbit_models.hpp"
-#include "adcs_sim/propagator.hpp"
-#include "adcs_sim/teme.hpp"
-#include "adcs_sim/time.hpp"
-#include "adcs_sim/tle.hpp"
+#include "adcs_sim/env/eop.hpp"
+#include "adcs_sim/dynamics/kepler.hpp"
+#include "adcs_sim/dynamics/orbit_models.hpp"
+#include "adcs_sim/dynamics/propagator.hpp"
+#include "adcs_sim/dynamics/teme.hpp"
+#include "adcs_sim/env/time.hpp"
+#include "adcs_sim/dynamics/tle.hpp"
 #include "commands.hpp"
 
 namespace adcs::sim::cli

@@ -4,7 +4,7 @@
 #include <memory>
 #include <string>
 
-#include "adcs_sim/lcm_observer.hpp"
+#include "adcs_sim/eval/lcm_observer.hpp"
 #include "commands.hpp"
 #include "run_extensions.hpp"
 

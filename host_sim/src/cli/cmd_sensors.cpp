@@ -11,7 +11,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "adcs_sim/sensor_dataset.hpp"
+#include "adcs_sim/sensors/sensor_dataset.hpp"
 #include "commands.hpp"
 
 namespace adcs::sim::cli

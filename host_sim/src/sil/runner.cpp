@@ -14,7 +14,7 @@
 #include <unistd.h>
 
 #include "adcs/frame.h"
-#include "adcs_sim/calibrated_sensors.hpp"
+#include "adcs_sim/sensors/calibrated_sensors.hpp"
 #include "adcs_sim/random.hpp"
 #include "adcs_sim/sil/fault_transport.hpp"
 #include "adcs_sim/sil/lockstep.hpp"

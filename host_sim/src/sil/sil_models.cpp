@@ -4,10 +4,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include "adcs_sim/calibrated_sensors.hpp"
-#include "adcs_sim/magnetorquer.hpp"
+#include "adcs_sim/sensors/calibrated_sensors.hpp"
+#include "adcs_sim/sensors/magnetorquer.hpp"
 #include "adcs_sim/random.hpp"
-#include "adcs_sim/sensors.hpp"
+#include "adcs_sim/sensors/sensors.hpp"
 #include "calibration/mag_cal.h"
 #include "link/adcs_link.h"
 

@@ -12,7 +12,7 @@
 #include "adcs_sim/sil/lockstep.hpp"
 #include "adcs_sim/sil/runner.hpp"
 #include "adcs_sim/sil/scenario.hpp"
-#include "adcs_sim/world.hpp"
+#include "adcs_sim/dynamics/world.hpp"
 
 namespace adcs::sim::sil
 {

@@ -17,7 +17,7 @@
 #include "adcs/messages.h"
 #include "adcs_sim/sil/scenario.hpp"
 #include "adcs_sim/sil/transport.hpp"
-#include "adcs_sim/world.hpp"
+#include "adcs_sim/dynamics/world.hpp"
 
 namespace adcs::sim::sil
 {

@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "adcs/messages.h"
-#include "adcs_sim/calibrated_sensors.hpp"
-#include "adcs_sim/world.hpp"
+#include "adcs_sim/sensors/calibrated_sensors.hpp"
+#include "adcs_sim/dynamics/world.hpp"
 
 namespace adcs::sim::sil
 {
