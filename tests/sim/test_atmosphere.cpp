@@ -1,4 +1,4 @@
-// Tests of host_sim/src/atmosphere.cpp: Harris-Priester against Orekit 13.1.9
+// Tests of host_sim/src/env/atmosphere.cpp: Harris-Priester against Orekit 13.1.9
 // (tools/golden/gen_harris_priester.py), hand-computed table and bulge cases,
 // limits, WGS84 heights.
 #include <cmath>

@@ -1,4 +1,4 @@
-// Tests of host_sim/src/forces.cpp: drag, solar radiation pressure with the
+// Tests of host_sim/src/dynamics/forces.cpp: drag, solar radiation pressure with the
 // conical Earth shadow (against Orekit 13.1.9, tools/golden/gen_srp.py, and
 // hand-computed cases), third-body point masses.
 #include <cmath>

@@ -1,4 +1,4 @@
-// Tests of host_sim/src/gravity.cpp: golden accelerations against three
+// Tests of host_sim/src/env/gravity.cpp: golden accelerations against three
 // independent references (tools/golden/gen_gravity.py), degree-0 and J2 limits,
 // poles and equator, time-variable coefficients, file and argument errors.
 #include <cmath>

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Golden vectors for the Earth-albedo cell model of host_sim/src/albedo.cpp.
+"""Golden vectors for the Earth-albedo cell model of host_sim/src/env/albedo.cpp.
 
 What: Basilisk's albedo module (Basilisk.simulation.albedo, the C++ model of
 AVSLab's astrodynamics framework: per-cell f1 f2 f3 dA / (pi d^2) sums over a

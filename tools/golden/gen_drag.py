@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Golden vectors for the cannonball drag of host_sim/src/forces.cpp.
+"""Golden vectors for the cannonball drag of host_sim/src/dynamics/forces.cpp.
 
 What: Orekit's org.orekit.forces.drag.DragForce acceleration with
 IsotropicDrag(A = 0.03 m^2, Cd = 2.2), mass 4 kg, and the HarrisPriester

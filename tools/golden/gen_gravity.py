@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Golden vectors for host_sim/src/gravity.cpp (spherical-harmonic gravity).
+"""Golden vectors for host_sim/src/env/gravity.cpp (spherical-harmonic gravity).
 
 What: the gravity acceleration of EIGEN-6S (data/gravity/eigen-6s_d70.gfc) at
 degree/order 20 and 70, at 60 random points 300-1000 km above the Earth plus

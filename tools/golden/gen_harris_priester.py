@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Golden vectors for host_sim/src/atmosphere.cpp (Harris-Priester density).
+"""Golden vectors for host_sim/src/env/atmosphere.cpp (Harris-Priester density).
 
 What: Orekit's org.orekit.models.earth.atmosphere.HarrisPriester density at 72
 points (random dates 2024-2028, random GCRF positions 100-1100 km above the

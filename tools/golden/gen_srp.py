@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Golden vectors for the solar radiation pressure and Earth shadow of
-host_sim/src/forces.cpp.
+host_sim/src/dynamics/forces.cpp.
 
 What: Orekit's org.orekit.forces.radiation.SolarRadiationPressure lighting
 ratio and acceleration at 80 GCRF positions 300-1000 km above the Earth, most

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Golden vectors for the third-body perturbation of host_sim/src/forces.cpp.
+"""Golden vectors for the third-body perturbation of host_sim/src/dynamics/forces.cpp.
 
 What: Orekit's org.orekit.forces.gravity.ThirdBodyAttraction acceleration of
 the Sun and of the Moon (CelestialBodyFactory, DE-440) at 40 random GCRF
