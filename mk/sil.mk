@@ -24,14 +24,6 @@ fw-posix: $(FW_POSIX_BIN)
 # The SIL tests start the firmware process.
 $(BUILD)/tests-sim/test_sil_link $(BUILD)/tests-sim/test_sil_run: $(FW_POSIX_BIN)
 
-# Transports named host_sim/src/sil/transport_*.cpp register themselves with a
-# static registrar; linking their objects into adcs-sim directly (not only
-# through libadcs_sim.a, whose unreferenced members the linker would drop)
-# keeps every one of them, including those added later (SocketCAN, ...).
-SIL_TRANSPORT_OBJS := $(patsubst %.cpp,$(BUILD)/sim/%.o,$(sort $(wildcard host_sim/src/sil/transport_*.cpp)))
-SIM_CLI_OBJS += $(SIL_TRANSPORT_OBJS)
-$(SIM_BIN): $(SIL_TRANSPORT_OBJS)
-
 # make sil: the default scenario, a short mission (ten orbits), summary
 # printed, outputs (summary.json, timeseries.csv, plots) in $(SIL_DIR).
 # SIL_ARGS adds options: make sil SIL_ARGS="--transport process --set seed=2".

@@ -1,5 +1,5 @@
 // The SocketCAN transports (host_sim/src/sil/transport_can.cpp) on a machine
-// that may have no CAN at all: they are registered where <linux/can.h>
+// that may have no CAN at all: the transport table lists them where <linux/can.h>
 // exists, and refuse bad options and a missing interface with errors that
 // name the transport and the interface. Their flights over vcan are tested
 // in the QEMU guest (make test-can, docs/can.md).

@@ -10,6 +10,7 @@
 #include "adcs_sim/sil/lockstep.hpp"
 #include "adcs_sim/sil/runner.hpp"
 #include "adcs_sim/sil/scenario.hpp"
+#include "adcs_sim/sil/transport.hpp"
 #include "commands.hpp"
 #include "run_extensions.hpp"
 
@@ -173,8 +174,8 @@ const Registrar reg("run", [](CLI::App &app) -> std::function<int()> {
     app.add_option("--duration-s", o->duration_s, "simulated time [s] (overrides duration_s)");
     app.add_option("--out", o->out_dir, "folder for summary.json, timeseries.csv and the plots");
     app.add_option("--transport", o->transport,
-                   "inproc, process, pty, unix, udp (and those registered later; overrides "
-                   "link.transport)");
+                   "the link to the firmware (overrides link.transport), one of:\n" +
+                       sil::transport_help());
     app.add_option("--firmware", o->firmware,
                    "adcs-fw-posix executable for the process transports (default: next to "
                    "adcs-sim)");

@@ -2,6 +2,7 @@
 #include "adcs_sim/sil/lockstep.hpp"
 
 #include <cstring>
+#include <functional>
 
 #include "adcs/frame.h"
 #include "adcs/status.h"

@@ -1,4 +1,5 @@
-// Transport registry, the stream frame cutter and the firmware's location.
+// Transport lookup in the table (transport_table.cpp), the stream frame cutter and the firmware's
+// location.
 #include "adcs_sim/sil/transport.hpp"
 
 #include <algorithm>
@@ -11,31 +12,10 @@
 namespace adcs::sim::sil
 {
 
-// The built-in transports live in their own files; these references make the
-// static linker keep them (and their registrars) whenever the registry is used.
-void link_inproc_transport();
-void link_process_transports();
-void link_udp_transport();
-void link_can_transport(); // transport_can.cpp "can", "canfd" where SocketCAN exists
-
 Transport::~Transport() = default;
 
 namespace
 {
-
-std::map<std::string, TransportFactory> &registry()
-{
-    static std::map<std::string, TransportFactory> r;
-    return r;
-}
-
-void link_builtins()
-{
-    link_inproc_transport();
-    link_process_transports();
-    link_udp_transport();
-    link_can_transport();
-}
 
 bool is_executable(const std::string &path)
 {
@@ -47,33 +27,38 @@ bool is_executable(const std::string &path)
 
 } // namespace
 
-void register_transport(const std::string &name, TransportFactory f)
-{
-    registry()[name] = std::move(f);
-}
-
 std::vector<std::string> transport_names()
 {
-    link_builtins();
     std::vector<std::string> names;
-    for (const auto &kv : registry()) {
-        names.push_back(kv.first);
+    for (const TransportEntry &e : transport_table()) {
+        names.emplace_back(e.name);
     }
     return names;
 }
 
+std::string transport_help()
+{
+    std::string text;
+    for (const TransportEntry &e : transport_table()) {
+        std::string name = e.name;
+        name.resize(std::max<std::size_t>(name.size() + 1, 9), ' ');
+        text += (text.empty() ? "  " : "\n  ") + name + e.help;
+    }
+    return text;
+}
+
 std::unique_ptr<Transport> make_transport(const std::string &name, const TransportOptions &options)
 {
-    link_builtins();
-    const auto it = registry().find(name);
-    if (it == registry().end()) {
-        std::string known;
-        for (const auto &n : transport_names()) {
-            known += (known.empty() ? "" : ", ") + n;
+    for (const TransportEntry &e : transport_table()) {
+        if (name == e.name) {
+            return e.make(options);
         }
-        throw std::invalid_argument("unknown transport '" + name + "' (known: " + known + ")");
     }
-    return it->second(options);
+    std::string known;
+    for (const auto &n : transport_names()) {
+        known += (known.empty() ? "" : ", ") + n;
+    }
+    throw std::invalid_argument("unknown transport '" + name + "' (known: " + known + ")");
 }
 
 std::string default_firmware_path()

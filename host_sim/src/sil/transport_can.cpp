@@ -7,14 +7,8 @@
 // the interface (else $ADCS_CAN_DEVICE, else "vcan0"; canfd needs MTU 72); extra["can.firmware"] =
 // "external" talks to a firmware someone else started on that interface. Only one SIL per interface
 // at a time: the ids are fixed per node pair. Built where <linux/can.h> exists; elsewhere the
-// transport is not registered.
-#include "adcs_sim/sil/transport.hpp"
-
-#if defined(__has_include)
-#if __has_include(<linux/can.h>) && __has_include(<linux/can/raw.h>)
-#define ADCS_SIM_HAVE_SOCKETCAN 1
-#endif
-#endif
+// transport table does not list them (transport_table.hpp).
+#include "transport_table.hpp"
 
 #ifdef ADCS_SIM_HAVE_SOCKETCAN
 
@@ -294,25 +288,18 @@ class CanTransport : public Transport
     std::unique_ptr<ChildProcess> child_;
 };
 
-const TransportRegistrar reg_can("can", [](const TransportOptions &o) {
-    return std::unique_ptr<Transport>(new CanTransport(o, false));
-});
-const TransportRegistrar reg_canfd("canfd", [](const TransportOptions &o) {
-    return std::unique_ptr<Transport>(new CanTransport(o, true));
-});
-
 } // namespace
 
-void link_can_transport() {}
-
-} // namespace adcs::sim::sil
-
-#else
-
-namespace adcs::sim::sil
+std::unique_ptr<Transport> make_can_transport(const TransportOptions &options)
 {
-// No SocketCAN headers on this system: "can" and "canfd" are not registered.
-void link_can_transport() {}
+    return std::make_unique<CanTransport>(options, false);
+}
+
+std::unique_ptr<Transport> make_canfd_transport(const TransportOptions &options)
+{
+    return std::make_unique<CanTransport>(options, true);
+}
+
 } // namespace adcs::sim::sil
 
 #endif

@@ -4,8 +4,8 @@
 #include <memory>
 
 #include "adcs/status.h"
-#include "adcs_sim/sil/transport.hpp"
 #include "link/adcs_link.h"
+#include "transport_table.hpp"
 
 namespace adcs::sim::sil
 {
@@ -49,12 +49,11 @@ class InprocTransport : public Transport
     FrameCutter cutter_;
 };
 
-const TransportRegistrar reg("inproc", [](const TransportOptions &) {
-    return std::unique_ptr<Transport>(new InprocTransport());
-});
-
 } // namespace
 
-void link_inproc_transport() {}
+std::unique_ptr<Transport> make_inproc_transport(const TransportOptions &)
+{
+    return std::make_unique<InprocTransport>();
+}
 
 } // namespace adcs::sim::sil

@@ -16,8 +16,8 @@
 #include <thread>
 #include <unistd.h>
 
-#include "adcs_sim/sil/transport.hpp"
 #include "child_process.hpp"
+#include "transport_table.hpp"
 
 namespace adcs::sim::sil
 {
@@ -267,18 +267,21 @@ class UnixSocketTransport : public StreamProcessTransport
     std::string dir_, path_;
 };
 
-const TransportRegistrar reg_process("process", [](const TransportOptions &o) {
-    return std::unique_ptr<Transport>(new SocketpairTransport(o));
-});
-const TransportRegistrar reg_pty("pty", [](const TransportOptions &o) {
-    return std::unique_ptr<Transport>(new PtyTransport(o));
-});
-const TransportRegistrar reg_unix("unix", [](const TransportOptions &o) {
-    return std::unique_ptr<Transport>(new UnixSocketTransport(o));
-});
-
 } // namespace
 
-void link_process_transports() {}
+std::unique_ptr<Transport> make_process_transport(const TransportOptions &options)
+{
+    return std::make_unique<SocketpairTransport>(options);
+}
+
+std::unique_ptr<Transport> make_pty_transport(const TransportOptions &options)
+{
+    return std::make_unique<PtyTransport>(options);
+}
+
+std::unique_ptr<Transport> make_unix_transport(const TransportOptions &options)
+{
+    return std::make_unique<UnixSocketTransport>(options);
+}
 
 } // namespace adcs::sim::sil

@@ -15,8 +15,8 @@
 #include <unistd.h>
 
 #include "adcs/frame.h"
-#include "adcs_sim/sil/transport.hpp"
 #include "child_process.hpp"
+#include "transport_table.hpp"
 
 namespace adcs::sim::sil
 {
@@ -123,12 +123,11 @@ class UdpTransport : public Transport
     std::unique_ptr<ChildProcess> child_;
 };
 
-const TransportRegistrar reg("udp", [](const TransportOptions &o) {
-    return std::unique_ptr<Transport>(new UdpTransport(o));
-});
-
 } // namespace
 
-void link_udp_transport() {}
+std::unique_ptr<Transport> make_udp_transport(const TransportOptions &options)
+{
+    return std::make_unique<UdpTransport>(options);
+}
 
 } // namespace adcs::sim::sil

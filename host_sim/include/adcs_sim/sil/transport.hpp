@@ -2,22 +2,14 @@
 // frames of docs/protocol.md, each ending in its 0x00 delimiter) to the
 // firmware and back. Every transport carries the same bytes; the lockstep
 // protocol on top (lockstep.hpp, docs/sil.md) does not know which one it
-// uses. Transports register themselves by name (register_transport, a
-// static Registrar in the transport's own .cpp); make_transport builds one.
-//
-// Shipped (docs/sil.md, "Transports"):
-//   inproc   the firmware's link layer in this process (adcs_link_rx /
-//            adcs_link_take_tx): through encode and decode, no shortcut
-//   process  adcs-fw-posix as a child process, its stdin/stdout on a UNIX
-//            socketpair
-//   pty      adcs-fw-posix on the slave side of a pseudo-terminal
-//   unix     adcs-fw-posix connecting to a UNIX stream socket the host listens on
-//   udp      adcs-fw-posix listening on UDP loopback, one frame per datagram
+// uses. The transports are the entries of one table
+// (host_sim/src/sil/transport_table.cpp: inproc, process, pty, unix, udp,
+// and can, canfd where SocketCAN exists; docs/sil.md, "Transports");
+// make_transport builds one by name.
 #pragma once
 
 #include <chrono>
 #include <cstdint>
-#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -63,24 +55,25 @@ struct TransportOptions {
     std::map<std::string, std::string> extra; // transport-specific settings ("key" -> "value")
 };
 
-using TransportFactory = std::function<std::unique_ptr<Transport>(const TransportOptions &)>;
+using TransportFactory = std::unique_ptr<Transport> (*)(const TransportOptions &);
 
-// Register a transport under `name` (replaces an earlier one of that name).
-void register_transport(const std::string &name, TransportFactory f);
+// One entry of the transport table.
+struct TransportEntry {
+    const char *name; // what --transport and link.transport take
+    const char *help; // one line for `adcs-sim run --help`
+    TransportFactory make;
+};
+
+// Every transport this build has, in the order `run --help` lists them.
+const std::vector<TransportEntry> &transport_table();
 // Build the transport `name`; throws std::invalid_argument naming the known
 // transports when there is none of that name, TransportError when it cannot
 // start.
 std::unique_ptr<Transport> make_transport(const std::string &name, const TransportOptions &options);
-// Names of the registered transports, sorted.
+// Names of the table's transports, in table order.
 std::vector<std::string> transport_names();
-
-// Registers a transport at static-initialisation time (one per transport .cpp).
-struct TransportRegistrar {
-    TransportRegistrar(const std::string &name, TransportFactory f)
-    {
-        register_transport(name, std::move(f));
-    }
-};
+// The table as text, one "  name    help" line per transport (no final newline).
+std::string transport_help();
 
 // The firmware executable: $ADCS_FW_POSIX if set, else adcs-fw-posix next to
 // the running executable, else build/bin/adcs-fw-posix under the current
