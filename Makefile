@@ -74,22 +74,47 @@ SIM_PHONY := sim bench replay-golden
 .PHONY: $(SIM_PHONY) help deps all test unit asan lint format format-check fuzz fuzz-smoke clean coverage \
         generate check-generated golden check-headers check-cross check-heap check-avr
 
+# Every user-facing target, one line each (the feature makefiles mk/*.mk included).
 help:
-	@echo "make deps           install missing Debian packages (idempotent)"
-	@echo "make all            build the host library, the tests and the cross-compile checks"
-	@echo "make test           every test: generated code, unit tests, header and cross checks, fuzz smoke"
+	@echo "make sil            fly the firmware against the simulator: the default scenario, summary, plots in $(SIL_DIR)"
+	@echo "                    (SIL_SCENARIO=file, SIL_ARGS=\"--transport process --set seed=2\"; docs/sil.md)"
+	@echo "make all            build the host library, the tests, adcs-sim, adcs-calibrate and the cross-compile checks"
+	@echo "make test           every test: generated code, unit tests, header and cross checks, fuzz smoke, CAN, LCM, Monte Carlo"
+	@echo "make unit           the unit and simulator tests only (tests/unit, tests/sim)"
 	@echo "make asan           the unit tests under AddressSanitizer and UBSan"
-	@echo "make lint           cppcheck and clang-tidy on common/ and firmware/"
-	@echo "make format         clang-format the hand-written C sources (format-check: verify only)"
-	@echo "make fuzz           run the stream-decoder fuzzer for FUZZ_SECONDS (default $(FUZZ_SECONDS))"
-	@echo "make coverage       line and branch coverage of common/ by the unit tests (gcov)"
-	@echo "make check-avr      the golden frames on an AVR under simavr (part of make test)"
-	@echo "make generate       regenerate the codec and docs tables from $(SCHEMA)"
-	@echo "make golden         regenerate tests/golden from the independent Python encoder"
+	@echo "make coverage       line and branch coverage of common/ and firmware/ by the unit tests (gcov)"
+	@echo "make lint           format-check, cppcheck and clang-tidy on common/ and firmware/, cppcheck on host_sim/"
+	@echo "make format         clang-format the hand-written C and C++ sources (format-check: verify only)"
+	@echo "make fuzz           run the stream-decoder fuzzer for FUZZ_SECONDS (default $(FUZZ_SECONDS)); fuzz-smoke: $(FUZZ_SMOKE_SECONDS) s"
+	@echo "make fuzz-can       run the CAN reassembler fuzzer for FUZZ_SECONDS; fuzz-can-smoke: a short seeded run"
 	@echo "make sim            build the simulator library and build/bin/adcs-sim"
-	@echo "make replay-golden  re-record the estimator's golden replay log and expected output"
+	@echo "make fw-posix       build build/bin/adcs-fw-posix, the firmware as a POSIX process for the SIL"
+	@echo "make calibrate      build build/bin/adcs-calibrate, the ground calibration tool (docs/calibration.md)"
+	@echo "make table1         reproduce Table 1 of Springmann & Cutler 2014 with the simulator"
 	@echo "make bench          build and run the benchmarks under bench/ (not tests: they report numbers)"
+	@echo "make test-can       boot the QEMU guest and run the SocketCAN tests inside (docs/can.md; part of make test)"
+	@echo "make qemu-can-guest build that guest (kernel package, busybox, test programs) under $(BUILD)/qemu-can"
+	@echo "make lcm-jar        the LCM types as Java classes for lcm-spy, $(BUILD)/lcm/adcs_lcm.jar (docs/lcm.md)"
+	@echo "make lcm-java-test  Java and C++ agree on the LCM types (part of make test)"
+	@echo "make mc-parallel-test  Monte Carlo shards under GNU parallel against the unsharded run (part of make test)"
+	@echo "make mc-slurm-test  the same as a Slurm job array, skipped with the reason when Slurm cannot start"
+	@echo "make check-generated  the generated codec, docs and LCM types match $(SCHEMA) (part of make test)"
+	@echo "make check-headers  every common/ and firmware/ header compiles alone as C99 and as C++17"
+	@echo "make check-cross    common/ and firmware/ for the Cortex-M4F and AVR, and no heap symbol (check-heap)"
+	@echo "make check-avr      the golden frames on an AVR under simavr (part of make test)"
+	@echo "make generate       regenerate the codec, docs tables and LCM types from the schemas (generate-lcm: LCM only)"
+	@echo "make golden         regenerate tests/golden from the independent Python encoder"
+	@echo "make replay-golden  re-record the estimator's golden replay log and expected output"
+	@echo "make deps           install missing Debian packages (idempotent)"
 	@echo "make clean          remove $(BUILD)/"
+
+# There is no PyCubed image target yet (DESIGN.md, "make firmware"); without
+# this rule `make firmware` would name the folder and say there is nothing to do.
+.PHONY: firmware
+firmware:
+	@echo "make firmware: the PyCubed image (.elf, .bin, .uf2) is not built yet;" \
+	  "make check-cross compiles every firmware/ file for the Cortex-M4F" >&2
+	@exit 2
 
 # ---------------------------------------------------------------- dependencies
 
