@@ -1,7 +1,7 @@
-// build/bin/adcs-calibrate on simulator data (adcs-sim sensors, issue 4's
-// models) with known truth, and on the synthetic test-stand data: the issue-6
-// accuracy requirements (printed), the NLopt cross-check, the recursive
-// filter's convergence, and every bad-input exit code and message.
+// build/bin/adcs-calibrate on simulator data (adcs-sim sensors, the models of
+// docs/models/sensors.md) with known truth, and on the synthetic test-stand
+// data: the accuracy requirements of docs/calibration.md (printed), the NLopt cross-check, the
+// recursive filter's convergence, and every bad-input exit code and message.
 #include <cmath>
 #include <cstdio>
 #include <fstream>

@@ -120,7 +120,7 @@ void test_mission_sun(void **)
     assert_true((l.residual_dipole_est_Am2 - c.residual_dipole_A_m2).norm() <
                 0.1 * c.residual_dipole_A_m2.norm());
     assert_true(l.sun.steps > 15000);
-    assert_true(l.sun.rms_deg <= 10.0); // issue 7: <= 10 deg (1 sigma), as RMS
+    assert_true(l.sun.rms_deg <= 10.0); // docs/control.md "Measured": <= 10 deg (1 sigma), as RMS
 }
 
 void test_mission_nadir(void **)

@@ -13,7 +13,8 @@ namespace
 {
 
 constexpr double kDeg = M_PI / 180.0;
-constexpr double kTolNt = 0.1; // per component, the requirement
+// Per component: docs/models/igrf.md, "Accuracy against independent implementations".
+constexpr double kTolNt = 0.1;
 
 // Max |ours - reference| over one golden file and a set of reference columns.
 double golden_max_error(IgrfGeneration gen, const char *file, const char *prefix)

@@ -1,8 +1,9 @@
 // The firmware's float32 on-board models (firmware/models) against the
 // simulator's full double-precision models, at random instants of the
 // on-board validity window (2025-2030) and random LEO positions: IGRF
-// (issue 5: within 5 nT at degree 13), the Sun direction (within 0.05 deg)
-// and the GCRF -> ITRF rotation. docs/onboard-models.md states the figures.
+// (within 5 nT at degree 13), the Sun direction (within 0.05 deg) and the
+// GCRF -> ITRF rotation: the requirements of docs/onboard-models.md, "Against
+// the simulator's full models".
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>

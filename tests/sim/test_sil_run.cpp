@@ -1,7 +1,7 @@
 // The SIL runner (host_sim/include/adcs_sim/sil/runner.hpp) and its
 // scenarios: determinism (same scenario and seed: the same summary and a
 // byte-identical time series on every transport, and through a lossy link),
-// every summary field of issue 8, the observer hook, scenario errors with
+// every summary field of docs/sil.md "Outputs", the observer hook, scenario errors with
 // their location, docs/scenario.md complete, and the CLI's exit codes.
 #include <cmath>
 #include <fstream>

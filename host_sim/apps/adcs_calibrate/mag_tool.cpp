@@ -87,7 +87,8 @@ MagFit fit_mag_firmware(const MagSamples &s, bool coil_model, std::size_t &used)
 namespace
 {
 
-// Issue 4's T, written again in double (not the firmware's code).
+// The distortion matrix T of docs/calibration.md, "Model" (Springmann & Cutler 2012,
+// eq. 9), written again in double (not the firmware's code).
 Eigen::Matrix3d t_of(const std::vector<double> &x)
 {
     Eigen::Matrix3d T;

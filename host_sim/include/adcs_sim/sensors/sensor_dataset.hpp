@@ -1,6 +1,5 @@
-// Calibration data sets from the sensor models (`adcs-sim sensors`, C6 of
-// the helpers' contracts): a freely tumbling spacecraft on an ISS-like orbit
-// (IGRF-14 field, ERFA Sun, WGS84 conical shadow, J2 orbit, rigid body with
+// Calibration data sets from the sensor models (`adcs-sim sensors`): a freely tumbling spacecraft
+// on an ISS-like orbit (IGRF-14 field, ERFA Sun, WGS84 conical shadow, J2 orbit, rigid body with
 // gravity gradient), sampled by the SensorSuite with uncalibrated
 // magnetometer and photodiode errors. docs/models/sensors.md, "Data sets".
 //

@@ -12,9 +12,9 @@
 //      jump; the bias jump acts at stage 2).
 //
 // ---------------------------------------------------------------------------
-// PHOTODIODE NORMAL CONVENTION (shared with the calibration, issue 6, and the
-// SIL scenarios, issue 8): a diode's unit normal in the body frame B is given
-// by its azimuth az and elevation el,
+// PHOTODIODE NORMAL CONVENTION (shared with the calibration, docs/calibration.md
+// "Model and convention", and the SIL scenarios, docs/scenario.md): a diode's
+// unit normal in the body frame B is given by its azimuth az and elevation el,
 //     n_B = [cos(el) cos(az), cos(el) sin(az), sin(el)],
 // az measured in the body x-y plane from +x_B towards +y_B (right-handed about
 // +z_B), el from the x-y plane towards +z_B, both in radians in the structs
