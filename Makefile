@@ -357,7 +357,7 @@ fuzz-smoke: $(FUZZ_BIN) $(FUZZ_CORPUS)/.seeded
 
 FORMAT_SRCS := $(filter-out $(GENERATED),$(COMMON_SRCS) $(COMMON_HDRS) $(FIRMWARE_SRCS) \
                $(FIRMWARE_HDRS)) $(UNIT_SRCS) $(wildcard tests/unit/*.h) tests/fuzz/fuzz_rx.c \
-               $(SIM_LIB_SRCS) $(SIM_CLI_SRCS) $(wildcard host_sim/src/cli/*.hpp) \
+               $(SIM_LIB_SRCS) $(SIM_CLI_SRCS) $(shell find host_sim/src -name '*.hpp') \
                $(SIM_HDRS) $(SIM_TEST_SRCS) $(wildcard tests/sim/*.hpp) \
                $(BENCH_SRCS)
 

@@ -36,7 +36,7 @@ def read_columns(path, names):
 
 
 def mag_apply(p, m):
-    """B = T^-1 (m - bias), T lower-triangular (host_sim/include/adcs_sim/sensors/sensors.hpp)."""
+    """B = T^-1 (m - bias), T lower-triangular (host_sim/include/adcs_sim/sensors/magnetometer.hpp)."""
     a, b, c = p["a"], p["b"], p["c"]
     rho, phi, lam = (math.radians(p[k]) for k in ("rho_deg", "phi_deg", "lambda_deg"))
     t = [[a, 0.0, 0.0],

@@ -14,6 +14,11 @@ std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream)
     return z ^ (z >> 31);
 }
 
+double uniform01(std::mt19937_64 &g)
+{
+    return static_cast<double>(g() >> 11) * (1.0 / 9007199254740992.0);
+}
+
 double NormalStream::next()
 {
     if (have_spare_) {

@@ -19,6 +19,11 @@ namespace adcs::sim
 // the golden-ratio increment, so neighbouring streams are uncorrelated.
 std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream);
 
+// A uniform deviate in [0, 1) from the top 53 bits of the generator's raw
+// output (bit for bit across standard libraries, unlike
+// std::uniform_real_distribution).
+double uniform01(std::mt19937_64 &g);
+
 // Standard normal deviates by the Box-Muller transform from the generator's
 // raw 64-bit output. std::normal_distribution is not specified bit for bit
 // across standard libraries; this is (mt19937_64's sequence is fixed by the

@@ -1,20 +1,88 @@
-// Calibrated-sensor readings; calibrated_sensors.hpp.
+// Calibrated-sensor readings: a configuration of the sensor models;
+// calibrated_sensors.hpp.
 #include "adcs_sim/sensors/calibrated_sensors.hpp"
 
-#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+#include <vector>
+
+#include "sensor_packet.hpp"
+#include "sensor_stages.hpp"
 
 namespace adcs::sim
 {
 namespace
 {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = kSensorDeg;
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
-double quantise(double v, double lsb)
+const CalibratedSensorConfig &validated(const CalibratedSensorConfig &c)
 {
-    return lsb > 0.0 ? std::round(v / lsb) * lsb : v;
+    validate(c);
+    return c;
+}
+
+// The streams this configuration does not draw from (no faults, no bias walk,
+// no outages) are seeded 0: their numbers below stay those of the original
+// calibrated sensors, derive_seed(seed, 1..5).
+GyroConfig gyro_config(const CalibratedSensorConfig &c)
+{
+    GyroConfig g;
+    g.arw_rad_s_sqrt_hz = c.gyro_arw_deg_s_sqrt_hz * kDeg;
+    g.use_truth_bias = true; // the world's bias walk (derive_seed(seed, 0))
+    return g;
+}
+
+MagnetometerConfig mag_config(const CalibratedSensorConfig &c)
+{
+    MagnetometerConfig m;
+    m.a = c.mag_scale[0];
+    m.b = c.mag_scale[1];
+    m.c = c.mag_scale[2];
+    m.bias_nT = c.mag_bias_nT;
+    m.noise_nT = c.mag_noise_nT;
+    m.range_nT = Eigen::Vector3d::Constant(kInf);
+    m.lsb_nT = c.mag_lsb_nT;
+    return m;
+}
+
+PhotodiodeConfig diode_config(const CalibratedSensorConfig &c)
+{
+    PhotodiodeConfig d;
+    d.diodes = PhotodiodeConfig::pycubed_faces();
+    for (std::size_t j = 0; j < d.diodes.size(); ++j) {
+        d.diodes[j].scale_uA = c.diode_scale[j];
+    }
+    d.noise_rel = c.diode_noise_rel;
+    d.noise_relative_to_scale = false; // a fraction of full scale, 1 uA
+    d.dark_noise = true;
+    d.full_scale_uA = kInf;
+    d.sun_distance_scaling = false;
+    d.albedo = false;
+    return d;
+}
+
+// The six face normals +X, -X, +Y, -Y, +Z, -Z, each tilted by diode_tilt_deg
+// in a direction drawn from stream 5 when the tilt is not zero.
+std::vector<Eigen::Vector3d> diode_normals(const CalibratedSensorConfig &c, std::uint64_t seed)
+{
+    NormalStream tilt(derive_seed(seed, 5));
+    std::vector<Eigen::Vector3d> normals;
+    for (int j = 0; j < 6; ++j) {
+        Eigen::Vector3d n = Eigen::Vector3d::Zero();
+        n[j / 2] = (j % 2 == 0) ? 1.0 : -1.0;
+        if (c.diode_tilt_deg > 0.0) {
+            Eigen::Vector3d d = tilt.vec3(1.0);
+            d -= d.dot(n) * n;
+            n = (n * std::cos(c.diode_tilt_deg * kDeg) +
+                 d.normalized() * std::sin(c.diode_tilt_deg * kDeg))
+                    .normalized();
+        }
+        normals.push_back(n);
+    }
+    return normals;
 }
 
 } // namespace
@@ -46,59 +114,33 @@ void validate(const CalibratedSensorConfig &c)
 }
 
 CalibratedSensors::CalibratedSensors(const CalibratedSensorConfig &config, std::uint64_t seed)
-    : cfg_(config), gyro_(derive_seed(seed, 1)), mag_(derive_seed(seed, 2)),
-      diode_(derive_seed(seed, 3)), gps_(derive_seed(seed, 4))
+    : cfg_(validated(config)), gyro_(gyro_config(cfg_), {derive_seed(seed, 1), 0, 0, 0},
+                                     GyroOutput::unlimited(cfg_.gyro_lsb_deg_s * kDeg)),
+      mag_(mag_config(cfg_), {derive_seed(seed, 2), 0, 0}),
+      diodes_(diode_config(cfg_), diode_normals(cfg_, seed), {derive_seed(seed, 3), 0, 0}),
+      gps_(GpsConfig{true, cfg_.gps_noise_m, 0.0, 60.0, {}}, {derive_seed(seed, 4), 0, 0, 0})
 {
-    validate(cfg_);
-    // Photodiode normals: the six faces, tilted when diode_tilt_deg > 0.
-    NormalStream tilt(derive_seed(seed, 5));
-    for (int j = 0; j < 6; ++j) {
-        Eigen::Vector3d n = Eigen::Vector3d::Zero();
-        n[j / 2] = (j % 2 == 0) ? 1.0 : -1.0;
-        if (cfg_.diode_tilt_deg > 0.0) {
-            Eigen::Vector3d d = tilt.vec3(1.0);
-            d -= d.dot(n) * n;
-            n = (n * std::cos(cfg_.diode_tilt_deg * kDeg) +
-                 d.normalized() * std::sin(cfg_.diode_tilt_deg * kDeg))
-                    .normalized();
-        }
-        diode_n_B_[static_cast<std::size_t>(j)] = n;
-    }
 }
 
 adcs_sensor_packet_t CalibratedSensors::sample(const WorldSample &w, double dt_s, bool coils_on,
                                                const Eigen::Vector3d &coil_dipole_B_Am2)
 {
-    // Discrete white noise of a rate sensor sampled at dt: sigma = N / sqrt(dt).
-    const double gyro_sigma = cfg_.gyro_arw_deg_s_sqrt_hz * kDeg / std::sqrt(dt_s);
+    // No faults in this configuration: the run time the fault stage sees is
+    // immaterial.
+    constexpr double kRunTime_s = 0.0;
     adcs_sensor_packet_t p{};
     p.t_us = w.t_utc_us;
-    const Eigen::Vector3d gyro =
-        w.x.omega_BN_B_rad_s + w.x.gyro_bias_B_rad_s + gyro_.vec3(gyro_sigma);
-    Eigen::Vector3d mag =
-        cfg_.mag_scale.cwiseProduct(w.b_B_nT) + cfg_.mag_bias_nT + mag_.vec3(cfg_.mag_noise_nT);
+    pack_gyro(true, gyro_.sample(w.x.omega_BN_B_rad_s, w.x.gyro_bias_B_rad_s, kRunTime_s, dt_s), p);
+    std::optional<Eigen::Vector3d> coil_nT;
     if (coils_on) {
-        mag += cfg_.coil_coupling_nT_per_Am2 * coil_dipole_B_Am2;
+        coil_nT = cfg_.coil_coupling_nT_per_Am2 * coil_dipole_B_Am2;
     }
-    const Eigen::Vector3d gps = w.r_E_m + gps_.vec3(cfg_.gps_noise_m);
-    for (int i = 0; i < 3; ++i) {
-        p.gyro_B_rad_s[i] = static_cast<float>(quantise(gyro[i], cfg_.gyro_lsb_deg_s * kDeg));
-        p.mag_B_nT[i] = static_cast<float>(quantise(mag[i], cfg_.mag_lsb_nT));
-        p.gps_r_E_m[i] = static_cast<float>(gps[i]);
-    }
-    p.n_diodes = 6u;
-    for (int j = 0; j < 6; ++j) {
-        const auto ju = static_cast<std::size_t>(j);
-        const double n_dot_s = cfg_.diode_tilt_deg > 0.0
-                                   ? diode_n_B_[ju].dot(w.sun_B)
-                                   : (j % 2 == 0 ? 1.0 : -1.0) * w.sun_B[j / 2];
-        const double current = cfg_.diode_scale[ju] * std::max(0.0, n_dot_s) * w.shadow +
-                               diode_.next() * cfg_.diode_noise_rel;
-        p.diode_current_uA[j] = static_cast<float>(std::max(0.0, current));
-    }
-    p.diode_valid_mask = 0x3Fu;
-    p.valid = ADCS_SENSOR_VALID_MAG | ADCS_SENSOR_VALID_GYRO | ADCS_SENSOR_VALID_DIODES |
-              ADCS_SENSOR_VALID_GPS;
+    pack_mag(true, mag_.sample(w.b_B_nT, Eigen::Vector3d::Zero(), kRunTime_s, coil_nT), p);
+    DiodeIllumination ill;
+    ill.sun_B = w.sun_B;
+    ill.shadow_fraction = w.shadow;
+    pack_diodes(true, diodes_.sample(ill, kRunTime_s), diodes_.count(), p);
+    pack_gps(true, gps_.sample(w.r_E_m, kRunTime_s, dt_s), p);
     p.coil_on = coils_on;
     return p;
 }

@@ -219,7 +219,7 @@ SensorDatasetResult write_sensor_dataset(const SensorDatasetConfig &c, const std
     j["diode_noise_rel"] = sc.diodes.noise_rel;
     j["diode_convention"] =
         "n_B = [cos(el) cos(az), cos(el) sin(az), sin(el)]; az from +x towards +y, el from the "
-        "x-y plane towards +z (host_sim/include/adcs_sim/sensors/sensors.hpp)";
+        "x-y plane towards +z (host_sim/include/adcs_sim/sensors/photodiodes.hpp)";
     j["albedo"] = sc.diodes.albedo ? suite.albedo_source() : std::string("off");
     j["epoch_utc"] = c.epoch_utc;
     j["dt_s"] = c.dt_s;

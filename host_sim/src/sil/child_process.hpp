@@ -51,8 +51,8 @@ std::vector<std::string> firmware_argv(const TransportOptions &o, const std::str
 // exec) goes to *read_fd for the caller to read and close. who prefixes the
 // error messages ("udp", "can").
 std::unique_ptr<ChildProcess> start_piped_firmware(const TransportOptions &o,
-                                                   const std::string &link,
-                                                   const std::string &who, int *read_fd);
+                                                   const std::string &link, const std::string &who,
+                                                   int *read_fd);
 
 // Reads fd until its first '\n' and returns all read so far (the start-up line
 // and whatever came with it in the same read). Throws TransportError(

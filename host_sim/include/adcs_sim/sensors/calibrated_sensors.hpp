@@ -7,7 +7,11 @@
 // estimator evaluation (adcs-sim estimate) uses them, and the SIL runner when
 // a scenario asks for sensors.model = "calibrated". The full uncalibrated
 // errors (non-orthogonality, albedo, coil fields, faults) belong to the full
-// sensor models (sensors.hpp).
+// sensor suite (sensors.hpp). Both are configurations of the same models
+// (magnetometer.hpp, gyro.hpp, photodiodes.hpp, gps.hpp): here without
+// saturation, faults, random walk or outages, the gyro quantised at
+// gyro_lsb_deg_s, dark photodiodes still noisy (the reading clamped at 0),
+// and the coil coupling seen by the magnetometer after its noise.
 #pragma once
 
 #include <Eigen/Dense>
@@ -15,8 +19,12 @@
 #include <cstdint>
 
 #include "adcs/messages.h"
-#include "adcs_sim/random.hpp"
 #include "adcs_sim/dynamics/world.hpp"
+#include "adcs_sim/random.hpp"
+#include "adcs_sim/sensors/gps.hpp"
+#include "adcs_sim/sensors/gyro.hpp"
+#include "adcs_sim/sensors/magnetometer.hpp"
+#include "adcs_sim/sensors/photodiodes.hpp"
 
 namespace adcs::sim
 {
@@ -62,8 +70,10 @@ class CalibratedSensors
 
   private:
     CalibratedSensorConfig cfg_;
-    NormalStream gyro_, mag_, diode_, gps_;
-    std::array<Eigen::Vector3d, 6> diode_n_B_; // [-] photodiode normals
+    Gyro gyro_;
+    Magnetometer mag_;
+    Photodiodes diodes_;
+    Gps gps_;
 };
 
 } // namespace adcs::sim
