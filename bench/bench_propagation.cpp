@@ -52,7 +52,7 @@ int main()
     s0.omega_BN_B_rad_s = Eigen::Vector3d(0.02, -0.01, 0.03);
     AttitudeConfig acfg;
     acfg.inertia_B_kg_m2 << 0.035, 0.001, -0.002, 0.001, 0.04, 0.0015, -0.002, 0.0015, 0.01;
-    acfg.residual_dipole_B_A_m2 = Eigen::Vector3d(1e-3, -2e-3, 5e-4);
+    acfg.residual_dipole_B_Am2 = Eigen::Vector3d(1e-3, -2e-3, 5e-4);
     acfg.gyro_bias_sigma_rad_s_sqrt_s = 1e-6;
     acfg.seed = 20260601;
 

@@ -88,7 +88,7 @@ void test_dipole_command_by_hand(void **)
     // (2.40938 V, 0.0803125 A), on for 60 ms * 0.972763 = 58.37 ms -> 58 ms.
     assert_int_equal(d.vset[2], 30);
     assert_true(std::fabs(d.coil_on_time_s[2] - 0.058) < 1e-12);
-    const Eigen::Vector3d dip = m.dipole_on_B_A_m2();
+    const Eigen::Vector3d dip = m.dipole_on_B_Am2();
     const Eigen::Vector3d mean = m.mean_dipole_B_A_m2(0.06);
     std::printf("dipole command (0.05, -0.03, 0.1) A m^2 in 60 ms -> VSET %d %d %d, on %.3f %.3f "
                 "%.3f s -> levels (%.6f, %.6f, %.6f), mean (%.6f, %.6f, %.6f) A m^2\n",
@@ -128,7 +128,7 @@ void test_dipole_command_by_hand(void **)
         Magnetorquers::torque_B_N_m(Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0, 3e-5, 0));
     assert_true((tau - Eigen::Vector3d(0, 0, 3e-6)).norm() < 1e-20);
     m.off();
-    assert_true(m.dipole_on_B_A_m2().norm() == 0.0);
+    assert_true(m.dipole_on_B_Am2().norm() == 0.0);
     assert_true(m.switch_times_s().empty());
 }
 
@@ -175,7 +175,7 @@ void test_small_dipoles_by_pulse_width(void **)
             for (int k = 0; k < 3; ++k) {
                 const double want = static_cast<double>(s.dipole_B_Am2[k]);
                 // The level is the smallest step's when the coil is off.
-                const double level = std::max(std::fabs(m.dipole_on_B_A_m2()[k]), na[k] * i6);
+                const double level = std::max(std::fabs(m.dipole_on_B_Am2()[k]), na[k] * i6);
                 const double err = std::fabs(mu[k] - want);
                 if (std::fabs(want) <= m.max_dipole_A_m2()[k]) {
                     assert_true(err <= level * 0.0005 / 0.8 * (1.0 + 1e-9));
@@ -225,10 +225,10 @@ void test_saturation_and_duty(void **)
     // Supply 3.7 V less the 1 ohm bridge drop: 3.7 * 30 / 31 = 3.5806 V, i = 0.11935 A.
     const double v_max = 3.7 * 30.0 / 31.0;
     std::printf("saturated X coil: %.4f V, %.5f A, %.5f A m^2\n", m.drive().voltage_V[0],
-                m.drive().current_A[0], m.dipole_on_B_A_m2()[0]);
+                m.drive().current_A[0], m.dipole_on_B_Am2()[0]);
     assert_true(std::fabs(m.drive().voltage_V[0] - v_max) < 1e-12);
-    assert_true(std::fabs(m.dipole_on_B_A_m2()[0] - 2.24 * v_max / 30.0) < 1e-12);
-    assert_true(std::fabs(m.max_dipole_A_m2()[0] - m.dipole_on_B_A_m2()[0]) < 1e-12);
+    assert_true(std::fabs(m.dipole_on_B_Am2()[0] - 2.24 * v_max / 30.0) < 1e-12);
+    assert_true(std::fabs(m.max_dipole_A_m2()[0] - m.dipole_on_B_Am2()[0]) < 1e-12);
     assert_true(std::fabs(m.max_dipole_A_m2()[2] - 1.28 * v_max / 30.0) < 1e-12);
     // Saturated: the largest step, on for the whole window.
     assert_int_equal(m.drive().vset[0], 0x3F);

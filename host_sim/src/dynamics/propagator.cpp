@@ -269,7 +269,7 @@ Eigen::Vector3d TruthPropagator::torque_B(double t_s, const Quat &q, const Eigen
                                        cfg_.inertia_B_kg_m2);
     }
     if (field_) {
-        tau += magnetic_torque(dipole_cmd_ + cfg_.residual_dipole_B_A_m2, dcm_BN * field_N(t_s));
+        tau += magnetic_torque(dipole_cmd_ + cfg_.residual_dipole_B_Am2, dcm_BN * field_N(t_s));
     }
     return tau;
 }

@@ -90,7 +90,7 @@ World::World(const WorldConfig &c) : cfg_(c), impl_(std::make_unique<Impl>())
     x0.gyro_bias_B_rad_s = c.gyro_bias0_deg_s * kDeg;
     AttitudeConfig ac;
     ac.inertia_B_kg_m2 = c.inertia_diag_kg_m2.asDiagonal();
-    ac.residual_dipole_B_A_m2 = c.residual_dipole_A_m2;
+    ac.residual_dipole_B_Am2 = c.residual_dipole_A_m2;
     ac.gravity_gradient = c.gravity_gradient;
     ac.field_step_s = c.field_step_s;
     ac.gyro_bias_sigma_rad_s_sqrt_s = c.gyro_bias_rw_rad_s_sqrt_s;
@@ -117,9 +117,9 @@ int World::substeps(double dt_s) const
     return static_cast<int>(n);
 }
 
-void World::set_dipole_B(const Eigen::Vector3d &m_B_A_m2)
+void World::set_dipole_B(const Eigen::Vector3d &m_B_Am2)
 {
-    impl_->truth->set_dipole_B(m_B_A_m2);
+    impl_->truth->set_dipole_B(m_B_Am2);
 }
 
 void World::step_truth()

@@ -371,12 +371,12 @@ Eigen::Vector3d Magnetorquers::current_A_at(double t_s) const
     return i;
 }
 
-Eigen::Vector3d Magnetorquers::dipole_on_B_A_m2() const
+Eigen::Vector3d Magnetorquers::dipole_on_B_Am2() const
 {
     return m_per_a_ * drive_.current_A;
 }
 
-Eigen::Vector3d Magnetorquers::dipole_B_A_m2_at(double t_s) const
+Eigen::Vector3d Magnetorquers::dipole_B_Am2_at(double t_s) const
 {
     return m_per_a_ * current_A_at(t_s);
 }
@@ -418,10 +418,10 @@ std::vector<double> Magnetorquers::switch_times_s() const
     return t;
 }
 
-Eigen::Vector3d Magnetorquers::torque_B_N_m(const Eigen::Vector3d &dipole_B_A_m2,
+Eigen::Vector3d Magnetorquers::torque_B_N_m(const Eigen::Vector3d &dipole_B_Am2,
                                             const Eigen::Vector3d &b_B_T)
 {
-    return dipole_B_A_m2.cross(b_B_T);
+    return dipole_B_Am2.cross(b_B_T);
 }
 
 Eigen::Vector3d Magnetorquers::field_B_T(const Eigen::Vector3d &currents_A,

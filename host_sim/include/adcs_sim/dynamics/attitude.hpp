@@ -76,7 +76,7 @@ Eigen::Vector3d omega_derivative(const Eigen::Matrix3d &inertia_B_kg_m2,
 
 // Torque of a magnetic dipole m in the field b, both in B: tau = m x b.
 // m in [A m^2], b in [T] (not nT), result [N m].
-Eigen::Vector3d magnetic_torque(const Eigen::Vector3d &dipole_B_A_m2, const Eigen::Vector3d &b_B_T);
+Eigen::Vector3d magnetic_torque(const Eigen::Vector3d &dipole_B_Am2, const Eigen::Vector3d &b_B_T);
 
 // Gravity-gradient torque tau = 3 mu / |r|^5 (r_B x J r_B), r_B the position
 // of the spacecraft from the Earth's centre expressed in B (Markley &

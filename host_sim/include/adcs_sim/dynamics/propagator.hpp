@@ -228,7 +228,7 @@ class MagneticFieldSource
 // Settings of the attitude part of the truth propagation.
 struct AttitudeConfig {
     Eigen::Matrix3d inertia_B_kg_m2 = Eigen::Vector3d(0.03, 0.03, 0.01).asDiagonal(); // [kg m^2]
-    Eigen::Vector3d residual_dipole_B_A_m2 =
+    Eigen::Vector3d residual_dipole_B_Am2 =
         Eigen::Vector3d::Zero();                       // [A m^2] constant parasitic dipole
     bool gravity_gradient = true;                      // gravity-gradient torque on/off
     double gravity_gradient_mu_m3_s2 = 3.986004415e14; // [m^3/s^2] GM for the gradient
@@ -246,7 +246,7 @@ class TruthPropagator
                     std::shared_ptr<MagneticFieldSource> field,
                     const AdaptiveOptions &orbit_options = OrbitPropagator::default_options());
     // Commanded coil dipole in B [A m^2], held constant over the next steps.
-    void set_dipole_B(const Eigen::Vector3d &m_B_A_m2) { dipole_cmd_ = m_B_A_m2; }
+    void set_dipole_B(const Eigen::Vector3d &m_B_Am2) { dipole_cmd_ = m_B_Am2; }
     // An extra external torque in B [N m] (held), e.g. a disturbance.
     void set_external_torque_B(const Eigen::Vector3d &tau_B_N_m) { tau_ext_ = tau_B_N_m; }
     // Advance by dt_s > 0 (one RK4 attitude step; throws on dt <= 0).

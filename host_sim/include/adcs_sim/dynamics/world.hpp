@@ -91,7 +91,7 @@ class World
     // throws std::invalid_argument otherwise).
     int substeps(double dt_s) const;
     // Coil dipole in the body frame, held from the next truth step on.
-    void set_dipole_B(const Eigen::Vector3d &m_B_A_m2);
+    void set_dipole_B(const Eigen::Vector3d &m_B_Am2);
     // One truth step of truth_dt_s.
     void step_truth();
     // One truth step of truth_dt_s made of pieces with their own constant

@@ -133,19 +133,19 @@ class Magnetorquers
     // Coil currents and dipole t_s after the command (coil k on for
     // 0 <= t < coil_on_time_s[k]).
     Eigen::Vector3d current_A_at(double t_s) const;
-    Eigen::Vector3d dipole_B_A_m2_at(double t_s) const;
+    Eigen::Vector3d dipole_B_Am2_at(double t_s) const;
     // Dipole with every energised coil on (the steps' levels), and averaged
     // over [0, dt_s] or [t0_s, t1_s] after the command (sum over the coils of
     // M_k i_k |[t0, t1] n [0, t_k)| / (t1 - t0)); throws std::invalid_argument
     // unless t1 > t0.
-    Eigen::Vector3d dipole_on_B_A_m2() const;
+    Eigen::Vector3d dipole_on_B_Am2() const;
     Eigen::Vector3d mean_dipole_B_A_m2(double dt_s) const;
     Eigen::Vector3d mean_dipole_B_A_m2(double t0_s, double t1_s) const;
     // The distinct times after the command at which a coil switches off,
     // ascending (between them the dipole is constant).
     std::vector<double> switch_times_s() const;
     // Torque m x B [N m] (b in tesla, body frame).
-    static Eigen::Vector3d torque_B_N_m(const Eigen::Vector3d &dipole_B_A_m2,
+    static Eigen::Vector3d torque_B_N_m(const Eigen::Vector3d &dipole_B_Am2,
                                         const Eigen::Vector3d &b_B_T);
     // Field of all coils at currents_A at point p_B_m [T].
     Eigen::Vector3d field_B_T(const Eigen::Vector3d &currents_A, const Eigen::Vector3d &p_B_m,
