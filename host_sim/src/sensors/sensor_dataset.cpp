@@ -87,6 +87,99 @@ void validate(const SensorDatasetConfig &c, int &substeps)
     validate(c.sensors);
 }
 
+// The four CSV files of a data set and one row of each per sample.
+struct DatasetFiles {
+    Out mag, diodes, gyro, ref;
+    std::size_t nd;
+    DatasetFiles(const std::string &out_dir, std::size_t n_diodes)
+        : mag(out_dir + "/mag.csv", "t_s,mx_nT,my_nT,mz_nT,bref_nT"),
+          diodes(out_dir + "/diodes.csv", diode_header(n_diodes)),
+          gyro(out_dir + "/gyro.csv", "t_s,gx_rad_s,gy_rad_s,gz_rad_s,wx_rad_s,wy_rad_s,wz_rad_s"),
+          ref(out_dir + "/reference.csv",
+              "t_s,q_w,q_x,q_y,q_z,bx_N_nT,by_N_nT,bz_N_nT,sx_N,sy_N,sz_N,shadow,rx_N_m,ry_N_m,"
+              "rz_N_m"),
+          nd(n_diodes)
+    {
+    }
+    static std::string diode_header(std::size_t n)
+    {
+        std::string dh = "t_s,sun_x_B,sun_y_B,sun_z_B";
+        for (std::size_t j = 0; j < n; ++j) {
+            dh += ",i" + std::to_string(j + 1);
+        }
+        return dh;
+    }
+    // r: the suite's record of the sample; s, b_N [T], sun_N [m], nu: the truth.
+    void write(double t_s, const SensorRecord &r, const TruthState &s, const Eigen::Vector3d &b_N,
+               const Eigen::Vector3d &sun_N, double nu) const
+    {
+        std::fprintf(mag.f, "%.3f,%.6f,%.6f,%.6f,%.6f\n", t_s, r.mag_nT[0], r.mag_nT[1],
+                     r.mag_nT[2], r.b_B_nT.norm());
+        std::fprintf(diodes.f, "%.3f,%.9f,%.9f,%.9f", t_s, r.sun_B[0], r.sun_B[1], r.sun_B[2]);
+        for (std::size_t j = 0; j < nd; ++j) {
+            std::fprintf(diodes.f, ",%.9g", r.diode_uA[j]);
+        }
+        std::fprintf(diodes.f, "\n");
+        std::fprintf(gyro.f, "%.3f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", t_s, r.gyro_rad_s[0],
+                     r.gyro_rad_s[1], r.gyro_rad_s[2], r.omega_B_rad_s[0], r.omega_B_rad_s[1],
+                     r.omega_B_rad_s[2]);
+        const Eigen::Vector3d sun_rel = (sun_N - s.r_N_m).normalized();
+        std::fprintf(ref.f,
+                     "%.3f,%.12f,%.12f,%.12f,%.12f,%.6f,%.6f,%.6f,%.9f,%.9f,%.9f,%.6f,%.3f,%.3f,"
+                     "%.3f\n",
+                     t_s, s.q_BN[0], s.q_BN[1], s.q_BN[2], s.q_BN[3], b_N[0] * 1e9, b_N[1] * 1e9,
+                     b_N[2] * 1e9, sun_rel[0], sun_rel[1], sun_rel[2], nu, s.r_N_m[0], s.r_N_m[1],
+                     s.r_N_m[2]);
+    }
+};
+
+// truth.json: the true sensor parameters, the seed, the orbit, the albedo used.
+nlohmann::json truth_json(const SensorDatasetConfig &c, const SensorSuiteConfig &sc,
+                          const std::string &albedo_source, long samples)
+{
+    const MagnetometerConfig &m = sc.mag;
+    nlohmann::json j;
+    j["seed"] = c.seed;
+    j["mag"] = {{"a", m.a},
+                {"b", m.b},
+                {"c", m.c},
+                {"rho_rad", m.rho_rad},
+                {"phi_rad", m.phi_rad},
+                {"lambda_rad", m.lambda_rad},
+                {"rho_deg", m.rho_rad / kDeg},
+                {"phi_deg", m.phi_rad / kDeg},
+                {"lambda_deg", m.lambda_rad / kDeg},
+                {"bias_nT", {m.bias_nT[0], m.bias_nT[1], m.bias_nT[2]}},
+                {"noise_nT", m.noise_nT},
+                {"lsb_nT", m.lsb_nT}};
+    nlohmann::json dj = nlohmann::json::array();
+    for (const DiodeConfig &d : sc.diodes.diodes) {
+        const Eigen::Vector3d n = d.normal_B();
+        dj.push_back({{"scale_uA", d.scale_uA},
+                      {"azimuth_rad", d.azimuth_rad},
+                      {"elevation_rad", d.elevation_rad},
+                      {"azimuth_deg", d.azimuth_rad / kDeg},
+                      {"elevation_deg", d.elevation_rad / kDeg},
+                      {"normal_B", {n[0], n[1], n[2]}}});
+    }
+    j["diodes"] = dj;
+    j["diode_noise_rel"] = sc.diodes.noise_rel;
+    j["diode_convention"] =
+        "n_B = [cos(el) cos(az), cos(el) sin(az), sin(el)]; az from +x towards +y, el from the "
+        "x-y plane towards +z (host_sim/include/adcs_sim/sensors/photodiodes.hpp)";
+    j["albedo"] = sc.diodes.albedo ? albedo_source : std::string("off");
+    j["epoch_utc"] = c.epoch_utc;
+    j["dt_s"] = c.dt_s;
+    j["duration_s"] = c.duration_s;
+    j["orbit"] = {{"altitude_m", c.altitude_m},
+                  {"inclination_deg", c.inclination_deg},
+                  {"raan_deg", c.raan_deg}};
+    j["omega0_deg_s"] = {c.omega0_deg_s[0], c.omega0_deg_s[1], c.omega0_deg_s[2]};
+    j["field_model"] = "IGRF-14";
+    j["samples"] = samples;
+    return j;
+}
+
 } // namespace
 
 SensorDatasetResult write_sensor_dataset(const SensorDatasetConfig &c, const std::string &out_dir)
@@ -137,16 +230,7 @@ SensorDatasetResult write_sensor_dataset(const SensorDatasetConfig &c, const std
     SensorSuite suite(sc, c.seed);
     const std::size_t nd = sc.diodes.diodes.size();
 
-    Out mag(out_dir + "/mag.csv", "t_s,mx_nT,my_nT,mz_nT,bref_nT");
-    std::string dh = "t_s,sun_x_B,sun_y_B,sun_z_B";
-    for (std::size_t j = 0; j < nd; ++j) {
-        dh += ",i" + std::to_string(j + 1);
-    }
-    Out diodes(out_dir + "/diodes.csv", dh);
-    Out gyro(out_dir + "/gyro.csv", "t_s,gx_rad_s,gy_rad_s,gz_rad_s,wx_rad_s,wy_rad_s,wz_rad_s");
-    Out ref(out_dir + "/reference.csv",
-            "t_s,q_w,q_x,q_y,q_z,bx_N_nT,by_N_nT,bz_N_nT,sx_N,sy_N,sz_N,shadow,rx_N_m,ry_N_m,"
-            "rz_N_m");
+    DatasetFiles files(out_dir, nd);
 
     SensorDatasetResult res;
     long sunlit = 0;
@@ -168,68 +252,12 @@ SensorDatasetResult write_sensor_dataset(const SensorDatasetConfig &c, const std
             make_sensor_truth(t, t0_us + static_cast<std::uint64_t>(std::llround(t_s * 1e6)), s,
                               dcm_EN, b_N, sun_N, nu);
         suite.sample(st, c.dt_s);
-        const SensorRecord &r = suite.last();
         sunlit += nu > 0.5 ? 1 : 0;
-        std::fprintf(mag.f, "%.3f,%.6f,%.6f,%.6f,%.6f\n", t_s, r.mag_nT[0], r.mag_nT[1],
-                     r.mag_nT[2], r.b_B_nT.norm());
-        std::fprintf(diodes.f, "%.3f,%.9f,%.9f,%.9f", t_s, r.sun_B[0], r.sun_B[1], r.sun_B[2]);
-        for (std::size_t j = 0; j < nd; ++j) {
-            std::fprintf(diodes.f, ",%.9g", r.diode_uA[j]);
-        }
-        std::fprintf(diodes.f, "\n");
-        std::fprintf(gyro.f, "%.3f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", t_s, r.gyro_rad_s[0],
-                     r.gyro_rad_s[1], r.gyro_rad_s[2], r.omega_B_rad_s[0], r.omega_B_rad_s[1],
-                     r.omega_B_rad_s[2]);
-        const Eigen::Vector3d sun_rel = (sun_N - s.r_N_m).normalized();
-        std::fprintf(ref.f,
-                     "%.3f,%.12f,%.12f,%.12f,%.12f,%.6f,%.6f,%.6f,%.9f,%.9f,%.9f,%.6f,%.3f,%.3f,"
-                     "%.3f\n",
-                     t_s, s.q_BN[0], s.q_BN[1], s.q_BN[2], s.q_BN[3], b_N[0] * 1e9, b_N[1] * 1e9,
-                     b_N[2] * 1e9, sun_rel[0], sun_rel[1], sun_rel[2], nu, s.r_N_m[0], s.r_N_m[1],
-                     s.r_N_m[2]);
+        files.write(t_s, suite.last(), s, b_N, sun_N, nu);
         res.samples++;
     }
 
-    const MagnetometerConfig &m = sc.mag;
-    nlohmann::json j;
-    j["seed"] = c.seed;
-    j["mag"] = {{"a", m.a},
-                {"b", m.b},
-                {"c", m.c},
-                {"rho_rad", m.rho_rad},
-                {"phi_rad", m.phi_rad},
-                {"lambda_rad", m.lambda_rad},
-                {"rho_deg", m.rho_rad / kDeg},
-                {"phi_deg", m.phi_rad / kDeg},
-                {"lambda_deg", m.lambda_rad / kDeg},
-                {"bias_nT", {m.bias_nT[0], m.bias_nT[1], m.bias_nT[2]}},
-                {"noise_nT", m.noise_nT},
-                {"lsb_nT", m.lsb_nT}};
-    nlohmann::json dj = nlohmann::json::array();
-    for (const DiodeConfig &d : sc.diodes.diodes) {
-        const Eigen::Vector3d n = d.normal_B();
-        dj.push_back({{"scale_uA", d.scale_uA},
-                      {"azimuth_rad", d.azimuth_rad},
-                      {"elevation_rad", d.elevation_rad},
-                      {"azimuth_deg", d.azimuth_rad / kDeg},
-                      {"elevation_deg", d.elevation_rad / kDeg},
-                      {"normal_B", {n[0], n[1], n[2]}}});
-    }
-    j["diodes"] = dj;
-    j["diode_noise_rel"] = sc.diodes.noise_rel;
-    j["diode_convention"] =
-        "n_B = [cos(el) cos(az), cos(el) sin(az), sin(el)]; az from +x towards +y, el from the "
-        "x-y plane towards +z (host_sim/include/adcs_sim/sensors/photodiodes.hpp)";
-    j["albedo"] = sc.diodes.albedo ? suite.albedo_source() : std::string("off");
-    j["epoch_utc"] = c.epoch_utc;
-    j["dt_s"] = c.dt_s;
-    j["duration_s"] = c.duration_s;
-    j["orbit"] = {{"altitude_m", c.altitude_m},
-                  {"inclination_deg", c.inclination_deg},
-                  {"raan_deg", c.raan_deg}};
-    j["omega0_deg_s"] = {c.omega0_deg_s[0], c.omega0_deg_s[1], c.omega0_deg_s[2]};
-    j["field_model"] = "IGRF-14";
-    j["samples"] = res.samples;
+    const nlohmann::json j = truth_json(c, sc, suite.albedo_source(), res.samples);
     {
         std::ofstream tj(out_dir + "/truth.json");
         if (!tj) {
