@@ -18,6 +18,7 @@
 #include "adcs_sim/random.hpp"
 #include "adcs_sim/sil/fault_transport.hpp"
 #include "adcs_sim/sil/lockstep.hpp"
+#include "adcs_sim/sil/stepper.hpp"
 #include "sil_models.hpp"
 
 namespace adcs::sim::sil
@@ -328,7 +329,6 @@ nlohmann::json run(const RunOptions &o)
     WorldConfig wc = sc.world;
     wc.bias_walk_seed = derive_seed(sc.seed, 0);
     World world(wc);
-    const int substeps = world.substeps(sc.step_s);
     std::unique_ptr<SensorModel> sensors = make_sensor_model(sc);
     std::unique_ptr<ActuatorModel> actuators = make_actuator_model(sc);
 
@@ -394,9 +394,8 @@ nlohmann::json run(const RunOptions &o)
     const long progress_every = std::max(1L, n_steps / 500);
     std::size_t next_cmd = 0;
     StepRecord r;
-    adcs_actuator_command_t last_cmd{};
-    bool coils_on_at_sample = false;
-    Eigen::Vector3d coil_current_at_sample = Eigen::Vector3d::Zero();
+    LockstepPort port(link);
+    Stepper stepper(world, *sensors, *actuators, port, sc.step_s);
     for (long k = 0; k < n_steps; ++k) {
         const double t_s = static_cast<double>(k) * sc.step_s;
         while (next_cmd < sc.commands.size() && sc.commands[next_cmd].t_s <= t_s + 1e-9) {
@@ -410,53 +409,7 @@ nlohmann::json run(const RunOptions &o)
                             {"value", a.value}});
             ++next_cmd;
         }
-        r.k = k;
-        r.t_s = t_s;
-        r.truth = world.sample();
-        r.sensors = sensors->sample(r.truth, sc.step_s, coils_on_at_sample, coil_current_at_sample);
-        const StepAnswer ans = link.step(r.sensors);
-        r.actuator = ans.actuator;
-        r.telemetry = ans.telemetry;
-        last_cmd = ans.actuator;
-
-        // Actuation over [t_k, t_k+1]. The dipole is piecewise constant: it
-        // changes where a coil switches off (each coil its own on-time inside
-        // on_time_us). A truth substep without a switch inside holds its
-        // dipole; one with switches is integrated piece by piece, each piece
-        // with its own dipole (TruthPropagator::step_pieces). Switches within
-        // 1e-9 s of a substep boundary count as on it.
-        actuators->command(r.actuator);
-        const std::vector<double> switches = actuators->switch_times_s();
-        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-        const double h = sc.world.truth_dt_s;
-        std::vector<TruthPropagator::DipolePiece> pieces;
-        for (int j = 0; j < substeps; ++j) {
-            const double a = j * h, b = (j + 1) * h;
-            pieces.clear();
-            double start = a;
-            for (const double ts : switches) {
-                if (ts > start + 1e-9 && ts < b - 1e-9) {
-                    pieces.push_back({ts - start, actuators->mean_dipole_B_Am2(start, ts)});
-                    start = ts;
-                }
-            }
-            if (pieces.empty()) {
-                const Eigen::Vector3d m = actuators->mean_dipole_B_Am2(a, b);
-                sum += m;
-                world.set_dipole_B(m);
-                world.step_truth();
-            } else {
-                pieces.push_back({b - start, actuators->mean_dipole_B_Am2(start, b)});
-                for (const TruthPropagator::DipolePiece &p : pieces) {
-                    sum += p.dipole_B_A_m2 * (p.dt_s / h);
-                }
-                world.step_truth_pieces(pieces);
-            }
-        }
-        r.dipole_B_Am2 = sum / substeps;
-        r.coil_current_A = actuators->current_A_at(0.0);
-        coils_on_at_sample = actuators->on_at(sc.step_s);
-        coil_current_at_sample = actuators->current_A_at(sc.step_s);
+        stepper.step(k, r);
 
         // Metrics of this step (truth at t_k against the answer to the packet of t_k).
         const WorldSample &w = r.truth;
@@ -548,7 +501,6 @@ nlohmann::json run(const RunOptions &o)
             o.progress(t_s, sc.duration_s);
         }
     }
-    (void)last_cmd;
     if (csv) {
         csv->close();
     }

@@ -1,0 +1,103 @@
+// The one closed-loop step of the simulator (docs/sil.md, "One step"):
+//   world sample at t_k -> sensor model -> firmware port -> actuator model
+//   -> dynamics to t_k+1.
+// `adcs-sim run` (runner.hpp) flies it with a LockstepPort over a transport;
+// `adcs-sim estimate` (estimator_eval.hpp) with a DirectPort. Metrics are
+// not computed here: a MetricsObserver (eval/metrics.hpp) reads the records.
+#pragma once
+
+#include <Eigen/Dense>
+#include <memory>
+
+#include "adcs.h"
+#include "adcs/messages.h"
+#include "adcs_sim/sil/lockstep.hpp"
+#include "adcs_sim/sil/runner.hpp"
+#include "adcs_sim/world.hpp"
+
+namespace adcs::sim::sil
+{
+
+class SensorModel;   // sil_models.hpp
+class ActuatorModel; // sil_models.hpp
+
+// Where the firmware runs. step() answers the sensor packet of one step;
+// command() carries one ground command. Both throw std::runtime_error (or
+// LinkError / TransportError for a link) when the firmware cannot answer.
+class FirmwarePort
+{
+  public:
+    virtual ~FirmwarePort();
+    virtual StepAnswer step(const adcs_sensor_packet_t &p) = 0;
+    virtual adcs_command_ack_t command(const adcs_command_t &cmd) = 0;
+};
+
+// The firmware behind the lockstep protocol over a transport (lockstep.hpp):
+// a child process, a pty, UDP, CAN, or in-process. The link must outlive it.
+class LockstepPort final : public FirmwarePort
+{
+  public:
+    explicit LockstepPort(LockstepLink &link) : link_(link) {}
+    StepAnswer step(const adcs_sensor_packet_t &p) override { return link_.step(p); }
+    adcs_command_ack_t command(const adcs_command_t &cmd) override { return link_.command(cmd); }
+
+  private:
+    LockstepLink &link_;
+};
+
+// The firmware in this process: adcs_step() called directly, the sensor
+// packet and the actuator command each through an encode/decode round trip of
+// the common codec (as every transport carries them), the telemetry as
+// returned. The first step gets dt_s = 0, every later one step_s.
+class DirectPort final : public FirmwarePort
+{
+  public:
+    // Throws std::runtime_error if adcs_init() refuses cfg.
+    DirectPort(const adcs_config_t &cfg, double step_s);
+    StepAnswer step(const adcs_sensor_packet_t &p) override;
+    adcs_command_ack_t command(const adcs_command_t &cmd) override;
+    // The input of the last step, as the firmware decoded it (the replay log).
+    const adcs_input_t &last_input() const { return in_; }
+    // The firmware's state, read-only (loop.csv reads point_damping).
+    const adcs_t &state() const { return *fw_; }
+
+  private:
+    std::unique_ptr<adcs_t> fw_;
+    adcs_input_t in_{};
+    double step_s_;
+    bool first_ = true;
+};
+
+// One step of the closed loop. The dipole is piecewise constant over
+// [t_k, t_k+1]: a truth substep without a switch of the actuator model holds
+// its mean dipole, one with switches is integrated piece by piece
+// (TruthPropagator::step_pieces); switches within 1e-9 s of a substep
+// boundary count as on it. With closed_loop false the actuator model gets an
+// all-off command and the world keeps its initial tumble (open-loop
+// estimator evaluation); the firmware's command is still recorded.
+class Stepper
+{
+  public:
+    // The references must outlive the stepper. step_s must be a whole
+    // multiple of the world's truth_dt_s (World::substeps throws otherwise).
+    Stepper(World &world, SensorModel &sensors, ActuatorModel &actuators, FirmwarePort &port,
+            double step_s, bool closed_loop = true);
+    // Step k (t = k step_s): fills r's k, t_s, truth, sensors, actuator,
+    // telemetry, dipole_B_Am2 and coil_current_A; leaves the metrics fields.
+    void step(long k, StepRecord &r);
+
+  private:
+    void actuate(StepRecord &r);
+    World &world_;
+    SensorModel &sensors_;
+    ActuatorModel &actuators_;
+    FirmwarePort &port_;
+    double step_s_;
+    double truth_dt_s_;
+    int substeps_;
+    bool closed_loop_;
+    bool coils_on_at_sample_ = false;
+    Eigen::Vector3d coil_current_at_sample_A_ = Eigen::Vector3d::Zero();
+};
+
+} // namespace adcs::sim::sil
