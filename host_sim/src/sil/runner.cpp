@@ -19,6 +19,7 @@
 #include "adcs_sim/sil/fault_transport.hpp"
 #include "adcs_sim/sil/lockstep.hpp"
 #include "adcs_sim/sil/stepper.hpp"
+#include "adcs_sim/eval/metrics.hpp"
 #include "sil_models.hpp"
 
 namespace adcs::sim::sil
@@ -50,65 +51,6 @@ void make_dirs(const std::string &path)
         }
         start = slash + 1;
     }
-}
-
-double angle_deg(const Eigen::Vector3d &a, const Eigen::Vector3d &b)
-{
-    const double na = a.norm(), nb = b.norm();
-    if (!(na > 0.0) || !(nb > 0.0)) {
-        return kNaN;
-    }
-    // atan2 of |a x b| and a.b: accurate at small angles.
-    return std::atan2(a.cross(b).norm(), a.dot(b)) / kDeg;
-}
-
-// Mean and standard deviation of a sample.
-nlohmann::json stats(const std::vector<double> &v)
-{
-    if (v.empty()) {
-        return {{"mean", nullptr}, {"std", nullptr}, {"n", 0}};
-    }
-    double s = 0.0;
-    for (double x : v) {
-        s += x;
-    }
-    const double mean = s / static_cast<double>(v.size());
-    double ss = 0.0;
-    for (double x : v) {
-        ss += (x - mean) * (x - mean);
-    }
-    const double sd = v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0;
-    return {{"mean", mean}, {"std", sd}, {"n", v.size()}};
-}
-
-double rms(const std::vector<double> &v)
-{
-    double s = 0.0;
-    for (double x : v) {
-        s += x * x;
-    }
-    return v.empty() ? kNaN : std::sqrt(s / static_cast<double>(v.size()));
-}
-
-double percentile(std::vector<double> v, double p)
-{
-    if (v.empty()) {
-        return kNaN;
-    }
-    const auto idx = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size()))) - 1u;
-    std::nth_element(v.begin(), v.begin() + static_cast<long>(idx), v.end());
-    return v[idx];
-}
-
-nlohmann::json num_or_null(double v)
-{
-    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
-
-bool in_operations(int mode)
-{
-    return mode == ADCS_ADCS_MODE_SUN_POINT || mode == ADCS_ADCS_MODE_NADIR_POINT ||
-           mode == ADCS_ADCS_MODE_ESTIMATE;
 }
 
 // Fast fixed-format CSV writing: the time series is the runner's largest cost
@@ -320,6 +262,86 @@ nlohmann::json flight_part(const nlohmann::json &summary)
     return j;
 }
 
+namespace
+{
+
+// The transport (with the scenario's injected faults) and the lockstep link over it.
+struct LinkStack {
+    std::unique_ptr<Transport> transport;
+    FaultyTransport *faulty = nullptr;
+    std::unique_ptr<LockstepLink> link;
+};
+
+LinkStack open_link(const Scenario &sc, const std::string &tname, const TransportOptions &opts)
+{
+    LinkStack ls;
+    ls.transport = make_transport(tname, opts);
+    if (sc.link.drop_probability > 0.0 || sc.link.corrupt_probability > 0.0) {
+        FaultConfig fc;
+        fc.drop_probability = sc.link.drop_probability;
+        fc.corrupt_probability = sc.link.corrupt_probability;
+        fc.seed = derive_seed(sc.seed, 50);
+        auto f = std::make_unique<FaultyTransport>(std::move(ls.transport), fc);
+        ls.faulty = f.get();
+        ls.transport = std::move(f);
+    }
+    LockstepConfig lc;
+    lc.timeout = std::chrono::microseconds(static_cast<long long>(sc.link.timeout_ms * 1e3));
+    lc.max_retries = sc.link.max_retries;
+    ls.link = std::make_unique<LockstepLink>(*ls.transport, lc);
+    return ls;
+}
+
+nlohmann::json packets_json(const LinkStack &ls, const adcs_telemetry_t &last)
+{
+    const PacketCounters &pc = ls.link->counters();
+    return {{"sent", pc.sent},
+            {"received", pc.received},
+            {"rejected", pc.rejected},
+            {"retries", pc.retries},
+            {"stale", pc.stale},
+            {"firmware_rejected", last.rx_rejected},
+            {"injected_drops", ls.faulty ? ls.faulty->counters().dropped : 0u},
+            {"injected_corruptions", ls.faulty ? ls.faulty->counters().corrupted : 0u}};
+}
+
+// The scenario's metric settings and the firmware's faces as the observer's configuration.
+MetricsConfig metrics_config(const Scenario &sc, const Eigen::Vector3d &sun_face_B,
+                             const Eigen::Vector3d &nadir_face_B)
+{
+    MetricsConfig mc;
+    mc.settle_s = sc.metrics.settle_s;
+    mc.attitude_from_operations = true;
+    mc.point_settle_s = sc.metrics.point_settle_s;
+    mc.detumble_threshold_deg_s = sc.metrics.detumble_threshold_deg_s;
+    mc.detumble_hold_s = sc.metrics.detumble_hold_s;
+    mc.sun_face_B = sun_face_B;
+    mc.nadir_face_B = nadir_face_B;
+    return mc;
+}
+
+// summary.json's members that are not metrics: the run, the link, the models.
+void describe_run(nlohmann::json &s, const Scenario &sc, long n_steps, double wall_s)
+{
+    s["scenario"] = sc.name;
+    s["scenario_file"] = sc.source;
+    s["seed"] = sc.seed;
+    s["duration_s"] = static_cast<double>(n_steps - 1) * sc.step_s;
+    s["steps"] = n_steps;
+    s["wall_s"] = wall_s;
+    s["realtime_factor"] = wall_s > 0.0 ? s["duration_s"].get<double>() / wall_s : 0.0;
+}
+
+nlohmann::json firmware_json(const adcs_telemetry_t &t)
+{
+    return {{"sensor_rejected", t.sensor_rejected},
+            {"innov_rejected", t.innov_rejected},
+            {"cmd_rejected", t.cmd_rejected},
+            {"fault", t.fault}};
+}
+
+} // namespace
+
 nlohmann::json run(const RunOptions &o)
 {
     const Scenario &sc = o.scenario;
@@ -331,22 +353,8 @@ nlohmann::json run(const RunOptions &o)
     World world(wc);
     std::unique_ptr<SensorModel> sensors = make_sensor_model(sc);
     std::unique_ptr<ActuatorModel> actuators = make_actuator_model(sc);
-
-    std::unique_ptr<Transport> transport = make_transport(tname, o.transport_options);
-    FaultyTransport *faulty = nullptr;
-    if (sc.link.drop_probability > 0.0 || sc.link.corrupt_probability > 0.0) {
-        FaultConfig fc;
-        fc.drop_probability = sc.link.drop_probability;
-        fc.corrupt_probability = sc.link.corrupt_probability;
-        fc.seed = derive_seed(sc.seed, 50);
-        auto f = std::make_unique<FaultyTransport>(std::move(transport), fc);
-        faulty = f.get();
-        transport = std::move(f);
-    }
-    LockstepConfig lc;
-    lc.timeout = std::chrono::microseconds(static_cast<long long>(sc.link.timeout_ms * 1e3));
-    lc.max_retries = sc.link.max_retries;
-    LockstepLink link(*transport, lc);
+    const LinkStack ls = open_link(sc, tname, o.transport_options);
+    LockstepLink &link = *ls.link;
 
     std::unique_ptr<CsvWriter> csv;
     if (!o.out_dir.empty()) {
@@ -357,14 +365,6 @@ nlohmann::json run(const RunOptions &o)
     for (const auto &obs : o.observers) {
         obs->on_start(sc);
     }
-
-    // Metrics state.
-    std::vector<double> err_all, err_sun, err_ecl, sun_before, sun_after;
-    std::vector<std::pair<double, double>> mag_samples_unused;
-    double first_init_s = -1.0, ops_start_s = -1.0;
-    double below_since = -1.0, detumble_s = -1.0, diode_conv_s = -1.0, mag_conv_s = -1.0;
-    nlohmann::json modes = nlohmann::json::array();
-    int last_mode = -1;
     MagCalLog mag_log;
     std::vector<nlohmann::json> acks;
 
@@ -387,8 +387,7 @@ nlohmann::json run(const RunOptions &o)
     };
     const Eigen::Vector3d sun_face_B = face(40u);   // ADCS_PARAM_SUN_FACE_X
     const Eigen::Vector3d nadir_face_B = face(43u); // ADCS_PARAM_NADIR_FACE_X
-    std::vector<double> point_sun, point_sun_lit, point_nadir;
-    double mode_entered_s = 0.0;
+    MetricsObserver metrics(metrics_config(sc, sun_face_B, nadir_face_B));
 
     const long n_steps = static_cast<long>(std::floor(sc.duration_s / sc.step_s + 1e-9)) + 1;
     const long progress_every = std::max(1L, n_steps / 500);
@@ -410,87 +409,8 @@ nlohmann::json run(const RunOptions &o)
             ++next_cmd;
         }
         stepper.step(k, r);
-
-        // Metrics of this step (truth at t_k against the answer to the packet of t_k).
-        const WorldSample &w = r.truth;
-        const adcs_telemetry_t &tm = r.telemetry;
-        r.rate_deg_s = w.x.omega_BN_B_rad_s.norm() / kDeg;
-        r.sunlit = w.shadow > 0.5;
-        const int mode = static_cast<int>(tm.mode);
-        if (mode != last_mode) {
-            modes.push_back({{"t_s", t_s}, {"mode", adcs_adcs_mode_name(mode)}});
-            last_mode = mode;
-            mode_entered_s = t_s;
-        }
-        r.pointing_error_deg = kNaN;
-        if (mode == ADCS_ADCS_MODE_SUN_POINT) {
-            r.pointing_error_deg = angle_deg(sun_face_B, w.sun_B);
-        } else if (mode == ADCS_ADCS_MODE_NADIR_POINT) {
-            r.pointing_error_deg = angle_deg(nadir_face_B, -(w.dcm_BN * w.x.r_N_m));
-        }
-        if (std::isfinite(r.pointing_error_deg) &&
-            t_s - mode_entered_s >= sc.metrics.point_settle_s) {
-            if (mode == ADCS_ADCS_MODE_SUN_POINT) {
-                point_sun.push_back(r.pointing_error_deg);
-                if (w.shadow > 0.99) {
-                    point_sun_lit.push_back(r.pointing_error_deg);
-                }
-            } else {
-                point_nadir.push_back(r.pointing_error_deg);
-            }
-        }
-        if (ops_start_s < 0.0 && in_operations(mode)) {
-            ops_start_s = t_s;
-        }
-        r.attitude_error_deg = kNaN;
-        if ((tm.est & ADCS_EST_FLAGS_INITIALISED) != 0u) {
-            if (first_init_s < 0.0) {
-                first_init_s = t_s;
-            }
-            Quat q;
-            for (int i = 0; i < 4; ++i) {
-                q[i] = static_cast<double>(tm.q_BN[i]);
-            }
-            r.attitude_error_deg = quat_angle_between(w.x.q_BN, q) / kDeg;
-            const bool settled = t_s - first_init_s >= sc.metrics.settle_s;
-            const bool phase_ok = ops_start_s >= 0.0;
-            if (settled && phase_ok) {
-                err_all.push_back(r.attitude_error_deg);
-                (r.sunlit ? err_sun : err_ecl).push_back(r.attitude_error_deg);
-            }
-        }
-        r.sun_error_deg = kNaN;
-        if ((tm.est & ADCS_EST_FLAGS_SUN_VALID) != 0u && w.shadow > 0.99) {
-            const Eigen::Vector3d s_est(static_cast<double>(tm.sun_B[0]),
-                                        static_cast<double>(tm.sun_B[1]),
-                                        static_cast<double>(tm.sun_B[2]));
-            r.sun_error_deg = angle_deg(s_est, w.sun_B);
-            if (std::isfinite(r.sun_error_deg)) {
-                if (tm.diode_cal_state == ADCS_CAL_STATE_CONVERGED) {
-                    sun_after.push_back(r.sun_error_deg);
-                } else if (diode_conv_s < 0.0) {
-                    sun_before.push_back(r.sun_error_deg);
-                }
-            }
-        }
-        if (diode_conv_s < 0.0 && tm.diode_cal_state == ADCS_CAL_STATE_CONVERGED) {
-            diode_conv_s = t_s;
-        }
-        if (mag_conv_s < 0.0 && tm.mag_cal_state == ADCS_CAL_STATE_CONVERGED) {
-            mag_conv_s = t_s;
-        }
-        if (r.rate_deg_s < sc.metrics.detumble_threshold_deg_s) {
-            if (below_since < 0.0) {
-                below_since = t_s;
-            }
-            if (detumble_s < 0.0 && t_s - below_since >= sc.metrics.detumble_hold_s) {
-                detumble_s = below_since;
-            }
-        } else {
-            below_since = -1.0;
-        }
+        metrics.observe(r);
         mag_log.add(r);
-
         if (csv && k % sc.output.every_steps == 0) {
             write_row(*csv, r);
         }
@@ -507,87 +427,24 @@ nlohmann::json run(const RunOptions &o)
     const double wall_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
+    nlohmann::json s = metrics.summary();
     // The firmware's calibration results, read over the link.
     nlohmann::json mag_cal = mag_log.summary(link, cmd_seq, *sensors);
-    mag_cal["state"] = adcs_cal_state_name(r.telemetry.mag_cal_state);
-    mag_cal["converged_at_s"] = mag_conv_s >= 0.0 ? nlohmann::json(mag_conv_s) : nullptr;
-
-    nlohmann::json s;
-    s["scenario"] = sc.name;
-    s["scenario_file"] = sc.source;
-    s["seed"] = sc.seed;
-    s["transport"] = transport->name();
-    s["duration_s"] = static_cast<double>(n_steps - 1) * sc.step_s;
-    s["steps"] = n_steps;
-    s["wall_s"] = wall_s;
-    s["realtime_factor"] = wall_s > 0.0 ? s["duration_s"].get<double>() / wall_s : 0.0;
-    s["attitude_error_deg"] = {
-        {"sunlit_rms", num_or_null(rms(err_sun))},
-        {"eclipse_rms", num_or_null(rms(err_ecl))},
-        {"p95", num_or_null(percentile(err_all, 0.95))},
-        {"max", err_all.empty()
-                    ? nlohmann::json(nullptr)
-                    : nlohmann::json(*std::max_element(err_all.begin(), err_all.end()))},
-        {"sunlit_steps", err_sun.size()},
-        {"eclipse_steps", err_ecl.size()},
-        {"from_s", ops_start_s >= 0.0
-                       ? nlohmann::json(std::max(ops_start_s, first_init_s + sc.metrics.settle_s))
-                       : nullptr},
-        {"note", "estimate against truth, in the operations modes (ESTIMATE, SUN_POINT, "
-                 "NADIR_POINT) and at least settle_s after the first estimate"}};
-    auto point_stats = [&](const std::vector<double> &v) {
-        nlohmann::json j = stats(v);
-        j["rms"] = num_or_null(rms(v));
-        j["p95"] = num_or_null(percentile(v, 0.95));
-        return j;
-    };
-    s["pointing_error_deg"] = {
-        {"sun_point", point_stats(point_sun)},
-        {"sun_point_sunlit", point_stats(point_sun_lit)},
-        {"nadir_point", point_stats(point_nadir)},
-        {"note", "true attitude: angle of the firmware's sun face to the Sun (nadir face to "
-                 "nadir), steps in that mode at least point_settle_s after entering it"}};
-    s["detumble_time_s"] = detumble_s >= 0.0 ? nlohmann::json(detumble_s) : nullptr;
-    s["detumble"] = {{"initial_rate_deg_s", sc.world.omega0_deg_s.norm()},
-                     {"threshold_deg_s", sc.metrics.detumble_threshold_deg_s},
-                     {"hold_s", sc.metrics.detumble_hold_s}};
+    mag_cal.update(s["mag_cal"]);
     s["mag_cal"] = mag_cal;
-    s["diode_cal"] = {{"state", adcs_cal_state_name(r.telemetry.diode_cal_state)},
-                      {"converged_at_s", diode_conv_s >= 0.0 ? nlohmann::json(diode_conv_s)
-                                                             : nlohmann::json(nullptr)},
-                      {"sun_error_before_deg", stats(sun_before)},
-                      {"sun_error_after_deg", stats(sun_after)}};
-    const PacketCounters &pc = link.counters();
-    s["packets"] = {{"sent", pc.sent},
-                    {"received", pc.received},
-                    {"rejected", pc.rejected},
-                    {"retries", pc.retries},
-                    {"stale", pc.stale},
-                    {"firmware_rejected", r.telemetry.rx_rejected},
-                    {"injected_drops", faulty ? faulty->counters().dropped : 0u},
-                    {"injected_corruptions", faulty ? faulty->counters().corrupted : 0u}};
-    s["modes"] = modes;
-    s["final_mode"] = adcs_adcs_mode_name(r.telemetry.mode);
+    describe_run(s, sc, n_steps, wall_s);
+    s["transport"] = ls.transport->name();
+    s["packets"] = packets_json(ls, r.telemetry);
     s["commands"] = acks;
-    s["firmware"] = {{"sensor_rejected", r.telemetry.sensor_rejected},
-                     {"innov_rejected", r.telemetry.innov_rejected},
-                     {"cmd_rejected", r.telemetry.cmd_rejected},
-                     {"fault", r.telemetry.fault}};
+    s["firmware"] = firmware_json(r.telemetry);
     s["sensor_model"] = sensors->describe();
     s["actuator_model"] = actuators->describe();
     if (!o.out_dir.empty()) {
         s["out_dir"] = o.out_dir;
-        auto write_summary = [&] {
-            std::ofstream out(o.out_dir + "/summary.json");
-            out << s.dump(2) << "\n";
-            if (!out) {
-                throw std::runtime_error("cannot write " + o.out_dir + "/summary.json");
-            }
-        };
-        write_summary(); // the plots read it
+        write_summary(o.out_dir, s); // the plots read it
         if (o.plots && sc.output.plots) {
             s["plots"] = make_plots(o.out_dir);
-            write_summary();
+            write_summary(o.out_dir, s);
         }
     }
     for (const auto &obs : o.observers) {

@@ -8,6 +8,8 @@
 
 #include <Eigen/Dense>
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <vector>
 
 #include "adcs.h"
 #include "adcs/messages.h"
@@ -18,8 +20,37 @@
 namespace adcs::sim::sil
 {
 
-class SensorModel;   // sil_models.hpp
-class ActuatorModel; // sil_models.hpp
+class SensorModel
+{
+  public:
+    virtual ~SensorModel() = default;
+    // The packet of one step of dt_s at w; coils_on / coil_current_A: the
+    // coils' state while the magnetometer samples.
+    virtual adcs_sensor_packet_t sample(const WorldSample &w, double dt_s, bool coils_on,
+                                        const Eigen::Vector3d &coil_current_A) = 0;
+    virtual nlohmann::json describe() const = 0;
+    // True magnetometer parameters {a, b, c, rho_deg, phi_deg, lambda_deg,
+    // bias_nT[3]}, or null when the model has none (calibrated sensors).
+    virtual nlohmann::json true_mag_params() const { return nullptr; }
+};
+
+class ActuatorModel
+{
+  public:
+    virtual ~ActuatorModel() = default;
+    // Latch the command of this step (t = 0 is the command's time).
+    virtual void command(const adcs_actuator_command_t &cmd) = 0;
+    // Mean dipole over [t0_s, t1_s] after the command [A m^2].
+    virtual Eigen::Vector3d mean_dipole_B_Am2(double t0_s, double t1_s) const = 0;
+    // Times after the command at which the dipole changes (a coil switches
+    // off), ascending; between them the dipole is constant.
+    virtual std::vector<double> switch_times_s() const = 0;
+    // Coil currents t_s after the command [A] (zero for the ideal model).
+    virtual Eigen::Vector3d current_A_at(double t_s) const = 0;
+    // Coils energised t_s after the command.
+    virtual bool on_at(double t_s) const = 0;
+    virtual nlohmann::json describe() const = 0;
+};
 
 // Where the firmware runs. step() answers the sensor packet of one step;
 // command() carries one ground command. Both throw std::runtime_error (or
