@@ -73,6 +73,9 @@ struct EstimatorEvalConfig {
     // PARAM_SET commands sent through adcs_command() before the first step (id, value).
     std::vector<std::pair<std::uint16_t, float>> params;
     double point_settle_s = 1500.0; // [s] after entering a pointing mode, excluded
+    // Detumble time (docs/sil.md, "Metrics"): true |w| below the threshold, held.
+    double detumble_threshold_deg_s = 1.0; // [deg/s]
+    double detumble_hold_s = 0.0;          // [s]
 };
 
 // One mode change of the firmware in a closed-loop run.
