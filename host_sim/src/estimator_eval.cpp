@@ -71,6 +71,9 @@ void validate(const EstimatorEvalConfig &c, int &substeps)
     if (!(c.coil_coupling_nT_per_Am2 >= 0.0) || !(c.point_settle_s >= 0.0)) {
         bad("coil_coupling_nT_per_Am2 and point_settle_s must be >= 0");
     }
+    if (!(c.detumble_threshold_deg_s > 0.0) || !(c.detumble_hold_s >= 0.0)) {
+        bad("detumble_threshold_deg_s must be > 0 and detumble_hold_s >= 0");
+    }
 }
 
 Eigen::Vector3d face_vector(const float f[3])

@@ -56,7 +56,8 @@ void test_detumble_bcross(void **)
     const EstimatorEvalResult r = run_estimator_eval(c);
     const ClosedLoopResult &l = r.loop;
     const double bound = ideal_bound_s(c, l.mean_field_nT * 1e-9);
-    std::printf("B-cross: |w0| %.1f deg/s -> below 1 deg/s at %.0f s (%.2f orbits); ideal bound "
+    std::printf("B-cross: |w0| %.1f deg/s -> detumbled (below 0.5 deg/s for 60 s) at %.0f s (%.2f "
+                "orbits); ideal bound "
                 "J w0 / (m B) at the mean |B| %.0f nT: %.0f s (ratio %.2f); final %.3f deg/s\n",
                 l.omega0_deg_s, l.detumble_time_s, l.detumble_time_s / kOrbit_s, l.mean_field_nT,
                 bound, l.detumble_time_s / bound, l.final_rate_deg_s);
@@ -72,8 +73,8 @@ void test_detumble_bdot(void **)
     EstimatorEvalConfig c = tumbling();
     c.params.emplace_back(static_cast<std::uint16_t>(10), 1.0f); // detumble_law = B-dot
     const EstimatorEvalResult r = run_estimator_eval(c);
-    std::printf("B-dot: below 1 deg/s at %.0f s (%.2f orbits)\n", r.loop.detumble_time_s,
-                r.loop.detumble_time_s / kOrbit_s);
+    std::printf("B-dot: detumbled (below 0.5 deg/s for 60 s) at %.0f s (%.2f orbits)\n",
+                r.loop.detumble_time_s, r.loop.detumble_time_s / kOrbit_s);
     assert_true(r.loop.detumble_time_s > 0.0 && r.loop.detumble_time_s < 2.0 * kOrbit_s);
 }
 

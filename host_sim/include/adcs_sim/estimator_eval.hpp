@@ -73,9 +73,10 @@ struct EstimatorEvalConfig {
     // PARAM_SET commands sent through adcs_command() before the first step (id, value).
     std::vector<std::pair<std::uint16_t, float>> params;
     double point_settle_s = 1500.0; // [s] after entering a pointing mode, excluded
-    // Detumble time (docs/sil.md, "Metrics"): true |w| below the threshold, held.
-    double detumble_threshold_deg_s = 1.0; // [deg/s]
-    double detumble_hold_s = 0.0;          // [s]
+    // Detumble time (docs/sil.md, "Metrics"): true |w| below the threshold, held; the
+    // defaults are the SIL scenario's and the firmware's own DETUMBLE exit (0.5 deg/s, 60 s).
+    double detumble_threshold_deg_s = 0.5; // [deg/s]
+    double detumble_hold_s = 60.0;         // [s]
 };
 
 // One mode change of the firmware in a closed-loop run.
@@ -100,9 +101,11 @@ struct PointingStats {
 };
 
 struct ClosedLoopResult {
-    double detumble_time_s = -1.0; // [s] first time the true |w| fell below 1 deg/s (-1: never)
-    double detumble_end_s = -1.0;  // [s] time DETUMBLE was left the first time (-1: never)
-    double omega0_deg_s = 0.0;     // [deg/s] initial true |w|
+    // [s] start of the first span with the true |w| below detumble_threshold_deg_s for
+    // detumble_hold_s (docs/sil.md, "Metrics"; -1: never)
+    double detumble_time_s = -1.0;
+    double detumble_end_s = -1.0; // [s] time DETUMBLE was left the first time (-1: never)
+    double omega0_deg_s = 0.0;    // [deg/s] initial true |w|
     double min_field_nT = 0.0, max_field_nT = 0.0, mean_field_nT = 0.0; // |B| along the run
     double final_rate_deg_s = 0.0;   // [deg/s] true |w| at the end
     std::vector<ModeEvent> modes;    // every mode entered, in order (the first is BOOT at 0)

@@ -73,14 +73,14 @@ nlohmann::json to_json(const ClosedLoopResult &l)
           l.residual_dipole_est_Am2[2]}}};
 }
 
-void print_loop(const ClosedLoopResult &l)
+void print_loop(const ClosedLoopResult &l, const EstimatorEvalConfig &c)
 {
-    std::printf("  closed loop: |w0| %.2f deg/s, |B| %.0f..%.0f nT (mean %.0f); true |w| < 1 deg/s "
-                "at %.0f s, DETUMBLE left at %.0f s; final |w| %.3f deg/s, mode %s; mag cal %s, "
-                "diode cal %s; saturated %.1f %% of steps\n",
+    std::printf("  closed loop: |w0| %.2f deg/s, |B| %.0f..%.0f nT (mean %.0f); detumble time "
+                "%.0f s (true |w| below %.2f deg/s for %.0f s), DETUMBLE left at %.0f s; final "
+                "|w| %.3f deg/s, mode %s; mag cal %s, diode cal %s; saturated %.1f %% of steps\n",
                 l.omega0_deg_s, l.min_field_nT, l.max_field_nT, l.mean_field_nT, l.detumble_time_s,
-                l.detumble_end_s, l.final_rate_deg_s, mode_name(l.final_mode),
-                cal_name(l.mag_cal_state), cal_name(l.diode_cal_state),
+                c.detumble_threshold_deg_s, c.detumble_hold_s, l.detumble_end_s, l.final_rate_deg_s,
+                mode_name(l.final_mode), cal_name(l.mag_cal_state), cal_name(l.diode_cal_state),
                 100.0 * l.saturated_fraction);
     std::printf("  on-board residual dipole estimate: %.5f, %.5f, %.5f A m^2\n",
                 l.residual_dipole_est_Am2[0], l.residual_dipole_est_Am2[1],
@@ -238,7 +238,7 @@ const Registrar reg("estimate", [](CLI::App &app) -> std::function<int()> {
                             r.sunlit_rms_deg, r.eclipse_rms_deg, r.p95_deg, r.max_deg,
                             r.bias_rms_deg_s, r.wall_s);
                 if (c.closed_loop) {
-                    print_loop(r.loop);
+                    print_loop(r.loop, c);
                 }
             }
         }
