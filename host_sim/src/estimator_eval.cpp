@@ -24,11 +24,14 @@ namespace
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-void validate(const EstimatorEvalConfig &c, int &substeps)
+[[noreturn]] void bad(const std::string &what)
 {
-    auto bad = [](const std::string &what) {
-        throw std::invalid_argument("estimator eval: " + what);
-    };
+    throw std::invalid_argument("estimator eval: " + what);
+}
+
+// Steps, orbit and body.
+void validate_run(const EstimatorEvalConfig &c)
+{
     if (!(c.dt_s > 0.0) || c.dt_s > 10.0) {
         bad("dt_s must be in (0, 10] s");
     }
@@ -39,7 +42,6 @@ void validate(const EstimatorEvalConfig &c, int &substeps)
     if (std::fabs(n * c.truth_dt_s - c.dt_s) > 1e-9 * c.dt_s) {
         bad("truth_dt_s must divide dt_s");
     }
-    substeps = static_cast<int>(n);
     if (!(c.duration_s > 0.0) || c.duration_s > 30.0 * 86400.0) {
         bad("duration_s must be in (0, 30 days]");
     }
@@ -49,6 +51,11 @@ void validate(const EstimatorEvalConfig &c, int &substeps)
     if (!(c.inertia_diag_kg_m2.minCoeff() > 0.0)) {
         bad("inertia must be positive");
     }
+}
+
+// Sensor errors and the metrics' windows.
+void validate_models(const EstimatorEvalConfig &c)
+{
     if (c.gyro_arw_deg_s_sqrt_hz < 0.0 || c.gyro_bias_rw_rad_s_sqrt_s < 0.0 ||
         c.mag_noise_nT < 0.0 || c.diode_noise_rel < 0.0 || c.gps_noise_m < 0.0 ||
         c.gyro_lsb_deg_s < 0.0 || c.mag_lsb_nT < 0.0) {
@@ -430,8 +437,8 @@ void loop_result(const MetricsObserver &m, sil::DirectPort &port, ClosedLoopResu
 
 EstimatorEvalResult run_estimator_eval(const EstimatorEvalConfig &c, const std::string &record_dir)
 {
-    int substeps = 1;
-    validate(c, substeps);
+    validate_run(c);
+    validate_models(c);
     const auto wall0 = std::chrono::steady_clock::now();
 
     World world(world_config(c));
@@ -448,13 +455,10 @@ EstimatorEvalResult run_estimator_eval(const EstimatorEvalConfig &c, const std::
     MetricsObserver metrics(metrics_config(c, cfg));
     Recorder recorder(record_dir, c.closed_loop, metrics.config());
 
-    const long n_steps = static_cast<long>(std::floor(c.duration_s / c.dt_s + 1e-9)) + 1;
+    sil::FlightHooks hooks;
+    hooks.after_step = [&](const sil::StepRecord &rec) { recorder.write(rec, port); };
     sil::StepRecord r;
-    for (long k = 0; k < n_steps; ++k) {
-        stepper.step(k, r);
-        metrics.observe(r);
-        recorder.write(r, port);
-    }
+    sil::fly(stepper, metrics, sil::step_count(c.duration_s, c.dt_s), hooks, r);
     EstimatorEvalResult res;
     attitude_result(metrics, res);
     if (c.closed_loop) {

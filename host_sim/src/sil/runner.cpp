@@ -340,6 +340,54 @@ nlohmann::json firmware_json(const adcs_telemetry_t &t)
             {"fault", t.fault}};
 }
 
+// The scenario's ground commands, each sent over the link before the step
+// of its time; the acknowledgements for summary.json.
+class CommandSchedule
+{
+  public:
+    CommandSchedule(const std::vector<ScheduledCommand> &cmds, LockstepLink &link,
+                    std::uint16_t &cmd_seq)
+        : cmds_(cmds), link_(link), cmd_seq_(cmd_seq)
+    {
+    }
+    void send_due(double t_s)
+    {
+        while (next_ < cmds_.size() && cmds_[next_].t_s <= t_s + 1e-9) {
+            adcs_command_t c = cmds_[next_].cmd;
+            c.cmd_seq = cmd_seq_++;
+            const adcs_command_ack_t a = link_.command(c);
+            acks_.push_back({{"t_s", t_s},
+                             {"opcode", adcs_cmd_opcode_name(c.opcode)},
+                             {"param_id", c.param_id},
+                             {"result", adcs_cmd_result_name(a.result)},
+                             {"value", a.value}});
+            ++next_;
+        }
+    }
+    nlohmann::json acks() const { return acks_; }
+
+  private:
+    const std::vector<ScheduledCommand> &cmds_;
+    LockstepLink &link_;
+    std::uint16_t &cmd_seq_;
+    std::size_t next_ = 0;
+    std::vector<nlohmann::json> acks_;
+};
+
+// summary.json's files: written once for the plots, which read it, and again with them.
+void write_outputs(nlohmann::json &s, const RunOptions &o)
+{
+    if (o.out_dir.empty()) {
+        return;
+    }
+    s["out_dir"] = o.out_dir;
+    write_summary(o.out_dir, s);
+    if (o.plots && o.scenario.output.plots) {
+        s["plots"] = make_plots(o.out_dir);
+        write_summary(o.out_dir, s);
+    }
+}
+
 } // namespace
 
 nlohmann::json run(const RunOptions &o)
@@ -366,7 +414,6 @@ nlohmann::json run(const RunOptions &o)
         obs->on_start(sc);
     }
     MagCalLog mag_log;
-    std::vector<nlohmann::json> acks;
 
     // The firmware's pointing faces (PARAM_GET, docs/control.md), for the true pointing error.
     std::uint16_t cmd_seq = 1;
@@ -389,38 +436,27 @@ nlohmann::json run(const RunOptions &o)
     const Eigen::Vector3d nadir_face_B = face(43u); // ADCS_PARAM_NADIR_FACE_X
     MetricsObserver metrics(metrics_config(sc, sun_face_B, nadir_face_B));
 
-    const long n_steps = static_cast<long>(std::floor(sc.duration_s / sc.step_s + 1e-9)) + 1;
+    const long n_steps = step_count(sc.duration_s, sc.step_s);
     const long progress_every = std::max(1L, n_steps / 500);
-    std::size_t next_cmd = 0;
+    CommandSchedule schedule(sc.commands, link, cmd_seq);
+    FlightHooks hooks;
+    hooks.before_step = [&](long, double t_s) { schedule.send_due(t_s); };
+    hooks.after_step = [&](const StepRecord &rec) {
+        mag_log.add(rec);
+        if (csv && rec.k % sc.output.every_steps == 0) {
+            write_row(*csv, rec);
+        }
+        for (const auto &obs : o.observers) {
+            obs->on_step(rec);
+        }
+        if (o.progress && (rec.k % progress_every == 0 || rec.k == n_steps - 1)) {
+            o.progress(rec.t_s, sc.duration_s);
+        }
+    };
     StepRecord r;
     LockstepPort port(link);
     Stepper stepper(world, *sensors, *actuators, port, sc.step_s);
-    for (long k = 0; k < n_steps; ++k) {
-        const double t_s = static_cast<double>(k) * sc.step_s;
-        while (next_cmd < sc.commands.size() && sc.commands[next_cmd].t_s <= t_s + 1e-9) {
-            adcs_command_t c = sc.commands[next_cmd].cmd;
-            c.cmd_seq = cmd_seq++;
-            const adcs_command_ack_t a = link.command(c);
-            acks.push_back({{"t_s", t_s},
-                            {"opcode", adcs_cmd_opcode_name(c.opcode)},
-                            {"param_id", c.param_id},
-                            {"result", adcs_cmd_result_name(a.result)},
-                            {"value", a.value}});
-            ++next_cmd;
-        }
-        stepper.step(k, r);
-        metrics.observe(r);
-        mag_log.add(r);
-        if (csv && k % sc.output.every_steps == 0) {
-            write_row(*csv, r);
-        }
-        for (const auto &obs : o.observers) {
-            obs->on_step(r);
-        }
-        if (o.progress && (k % progress_every == 0 || k == n_steps - 1)) {
-            o.progress(t_s, sc.duration_s);
-        }
-    }
+    fly(stepper, metrics, n_steps, hooks, r);
     if (csv) {
         csv->close();
     }
@@ -435,18 +471,11 @@ nlohmann::json run(const RunOptions &o)
     describe_run(s, sc, n_steps, wall_s);
     s["transport"] = ls.transport->name();
     s["packets"] = packets_json(ls, r.telemetry);
-    s["commands"] = acks;
+    s["commands"] = schedule.acks();
     s["firmware"] = firmware_json(r.telemetry);
     s["sensor_model"] = sensors->describe();
     s["actuator_model"] = actuators->describe();
-    if (!o.out_dir.empty()) {
-        s["out_dir"] = o.out_dir;
-        write_summary(o.out_dir, s); // the plots read it
-        if (o.plots && sc.output.plots) {
-            s["plots"] = make_plots(o.out_dir);
-            write_summary(o.out_dir, s);
-        }
-    }
+    write_outputs(s, o);
     for (const auto &obs : o.observers) {
         obs->on_end(s);
     }

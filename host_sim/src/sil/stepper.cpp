@@ -1,6 +1,7 @@
 // The closed-loop step; stepper.hpp and docs/sil.md, "One step".
 #include "adcs_sim/sil/stepper.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -118,6 +119,26 @@ void Stepper::actuate(StepRecord &r)
         }
     }
     r.dipole_B_Am2 = sum / substeps_;
+}
+
+long step_count(double duration_s, double step_s)
+{
+    return static_cast<long>(std::floor(duration_s / step_s + 1e-9)) + 1;
+}
+
+void fly(Stepper &stepper, MetricsObserver &metrics, long n_steps, const FlightHooks &hooks,
+         StepRecord &r)
+{
+    for (long k = 0; k < n_steps; ++k) {
+        if (hooks.before_step) {
+            hooks.before_step(k, static_cast<double>(k) * stepper.step_s());
+        }
+        stepper.step(k, r);
+        metrics.observe(r);
+        if (hooks.after_step) {
+            hooks.after_step(r);
+        }
+    }
 }
 
 } // namespace adcs::sim::sil

@@ -7,12 +7,14 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <vector>
 
 #include "adcs.h"
 #include "adcs/messages.h"
+#include "adcs_sim/eval/metrics.hpp"
 #include "adcs_sim/sil/lockstep.hpp"
 #include "adcs_sim/sil/runner.hpp"
 #include "adcs_sim/world.hpp"
@@ -116,6 +118,7 @@ class Stepper
     // Step k (t = k step_s): fills r's k, t_s, truth, sensors, actuator,
     // telemetry, dipole_B_Am2 and coil_current_A; leaves the metrics fields.
     void step(long k, StepRecord &r);
+    double step_s() const { return step_s_; }
 
   private:
     void actuate(StepRecord &r);
@@ -130,5 +133,22 @@ class Stepper
     bool coils_on_at_sample_ = false;
     Eigen::Vector3d coil_current_at_sample_A_ = Eigen::Vector3d::Zero();
 };
+
+// Steps of a run of duration_s at step_s: t = 0, step_s, ... up to duration_s
+// (to 1e-9 of a step).
+long step_count(double duration_s, double step_s);
+
+// Per-step hooks of fly(); either may be empty.
+struct FlightHooks {
+    std::function<void(long k, double t_s)> before_step; // e.g. the ground commands due at t_s
+    std::function<void(const StepRecord &r)> after_step; // recorders, observers, progress
+};
+
+// The one closed loop of the simulator: steps 0 .. n_steps - 1 of the
+// stepper, each record folded into the metrics before after_step sees it.
+// On return r holds the last step's record. Whatever the stepper, the port
+// or a hook throws passes through.
+void fly(Stepper &stepper, MetricsObserver &metrics, long n_steps, const FlightHooks &hooks,
+         StepRecord &r);
 
 } // namespace adcs::sim::sil
