@@ -374,6 +374,28 @@ class CommandSchedule
     std::vector<nlohmann::json> acks_;
 };
 
+// DIR/timeseries.csv with its header, or none without an output folder.
+std::unique_ptr<CsvWriter> open_timeseries(const std::string &dir)
+{
+    if (dir.empty()) {
+        return nullptr;
+    }
+    make_dirs(dir);
+    auto csv = std::make_unique<CsvWriter>(dir + "/timeseries.csv");
+    csv->header(kCsvHeader);
+    return csv;
+}
+
+// summary.json's link members: transport, packets, commands, firmware counters.
+void describe_link(nlohmann::json &s, const LinkStack &ls, const adcs_telemetry_t &last,
+                   const nlohmann::json &acks)
+{
+    s["transport"] = ls.transport->name();
+    s["packets"] = packets_json(ls, last);
+    s["commands"] = acks;
+    s["firmware"] = firmware_json(last);
+}
+
 // summary.json's files: written once for the plots, which read it, and again with them.
 void write_outputs(nlohmann::json &s, const RunOptions &o)
 {
@@ -404,12 +426,7 @@ nlohmann::json run(const RunOptions &o)
     const LinkStack ls = open_link(sc, tname, o.transport_options);
     LockstepLink &link = *ls.link;
 
-    std::unique_ptr<CsvWriter> csv;
-    if (!o.out_dir.empty()) {
-        make_dirs(o.out_dir);
-        csv = std::make_unique<CsvWriter>(o.out_dir + "/timeseries.csv");
-        csv->header(kCsvHeader);
-    }
+    std::unique_ptr<CsvWriter> csv = open_timeseries(o.out_dir);
     for (const auto &obs : o.observers) {
         obs->on_start(sc);
     }
@@ -469,10 +486,7 @@ nlohmann::json run(const RunOptions &o)
     mag_cal.update(s["mag_cal"]);
     s["mag_cal"] = mag_cal;
     describe_run(s, sc, n_steps, wall_s);
-    s["transport"] = ls.transport->name();
-    s["packets"] = packets_json(ls, r.telemetry);
-    s["commands"] = schedule.acks();
-    s["firmware"] = firmware_json(r.telemetry);
+    describe_link(s, ls, r.telemetry, schedule.acks());
     s["sensor_model"] = sensors->describe();
     s["actuator_model"] = actuators->describe();
     write_outputs(s, o);
