@@ -22,6 +22,8 @@
 namespace adcs::sim::sil
 {
 
+// Truth -> sensor packet (sil_models.cpp: calibrated and full models of the
+// SIL; estimator_eval.cpp: the evaluation's calibrated sensors).
 class SensorModel
 {
   public:
@@ -36,6 +38,8 @@ class SensorModel
     virtual nlohmann::json true_mag_params() const { return nullptr; }
 };
 
+// Actuator command -> dipole over the step (sil_models.cpp: DRV8830 and
+// ideal; estimator_eval.cpp: the evaluation's duty cycle).
 class ActuatorModel
 {
   public:
