@@ -108,9 +108,9 @@ void print_human(const nlohmann::json &s)
                 fmt(a["p95"], " deg").c_str());
     const auto &pt = s["pointing_error_deg"];
     std::printf(
-        "  pointing error:    sun pointing RMS %s (sunlit %s, p95 %s, n %d), nadir RMS %s\n",
+        "  pointing error:    sun pointing RMS %s (fully lit %s, p95 %s, n %d), nadir RMS %s\n",
         fmt(pt["sun_point"]["rms"], " deg").c_str(),
-        fmt(pt["sun_point_sunlit"]["rms"], " deg").c_str(),
+        fmt(pt["sun_point_fully_lit"]["rms"], " deg").c_str(),
         fmt(pt["sun_point"]["p95"], " deg").c_str(), pt["sun_point"]["n"].get<int>(),
         fmt(pt["nadir_point"]["rms"], " deg").c_str());
     std::printf("  mag cal:           %s; |B| residual RMS before %s, after %s\n",

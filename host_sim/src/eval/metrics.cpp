@@ -298,11 +298,11 @@ nlohmann::json MetricsObserver::attitude_json() const
 nlohmann::json MetricsObserver::pointing_json() const
 {
     return {{"sun_point", point_json(sun_.all)},
-            {"sun_point_sunlit", point_json(sun_.fully_lit)},
+            {"sun_point_fully_lit", point_json(sun_.fully_lit)},
             {"nadir_point", point_json(nadir_.all)},
             {"note", "true attitude: angle of the firmware's sun face to the Sun (nadir face to "
                      "nadir), steps in that mode at least point_settle_s after entering it; "
-                     "sun_point_sunlit: the steps of sun_point with the whole Sun in view "
+                     "sun_point_fully_lit: the steps of sun_point with the whole Sun in view "
                      "(shadow fraction > 0.99)"}};
 }
 
