@@ -4,7 +4,10 @@
 // orbit_models.hpp), the reference environment from the simulator's own
 // models (IGRF-14, ERFA Sun, conical WGS84 shadow), and the firmware's
 // adcs_step() runs on each sensor packet after an encode/decode round trip
-// through the common codec. docs/estimator.md, "Accuracy".
+// through the common codec. docs/estimator.md, "Accuracy". It is the SIL's
+// closed loop in another configuration: the one Stepper (sil/stepper.hpp) with
+// the DirectPort, and every figure from the one MetricsObserver
+// (eval/metrics.hpp; definitions in docs/sil.md, "Metrics").
 //
 // The sensor readings here are those of *calibrated* sensors: truth plus the
 // errors the estimator is designed for (white noise, gyro bias random walk,
