@@ -24,7 +24,9 @@
 namespace adcs::sim::sil
 {
 
-// Everything known about one step, after the firmware answered.
+// Everything known about one step, after the firmware answered: the
+// Stepper fills k to coil_current_A, the MetricsObserver the rest
+// (definitions: docs/sil.md, "Metrics").
 struct StepRecord {
     long k = 0;                              // [-] step index
     double t_s = 0.0;                        // [s] run time of the step
