@@ -3,6 +3,8 @@
 //   world sample at t_k -> sensor models -> SensorPacket -> transport ->
 //   firmware (decode, adcs_step, encode) -> ActuatorCommand + Telemetry ->
 //   actuator model (coil currents, dipole over the on-time) -> dynamics to t_k+1.
+// The step is the Stepper's (stepper.hpp) with a LockstepPort; the metrics
+// are the MetricsObserver's (eval/metrics.hpp, docs/sil.md "Metrics").
 // Truth, sensed values and firmware telemetry go to DIR/timeseries.csv and to
 // every RunObserver; the metrics of the run go to DIR/summary.json.
 #pragma once
@@ -22,7 +24,9 @@
 namespace adcs::sim::sil
 {
 
-// Everything known about one step, after the firmware answered.
+// Everything known about one step, after the firmware answered: the
+// Stepper fills k to coil_current_A, the MetricsObserver the rest
+// (definitions: docs/sil.md, "Metrics").
 struct StepRecord {
     long k = 0;                              // [-] step index
     double t_s = 0.0;                        // [s] run time of the step
