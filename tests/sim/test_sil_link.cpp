@@ -190,6 +190,30 @@ void test_dead_firmware_reported(void **)
     assert_true(threw);
 }
 
+// The transport table: unique names, each with a constructor and a one-line
+// help, and transport_help() with one line per entry naming it.
+void test_transport_table(void **)
+{
+    const auto &table = transport_table();
+    assert_true(table.size() >= 5u);
+    const std::string help = transport_help();
+    assert_int_equal(std::count(help.begin(), help.end(), '\n') + 1,
+                     static_cast<long>(table.size()));
+    for (std::size_t k = 0; k < table.size(); ++k) {
+        assert_non_null(table[k].make);
+        assert_true(std::strlen(table[k].help) > 0u);
+        assert_null(std::strchr(table[k].help, '\n'));
+        assert_true(help.find(std::string("  ") + table[k].name + " ") != std::string::npos);
+        for (std::size_t m = k + 1; m < table.size(); ++m) {
+            assert_string_not_equal(table[k].name, table[m].name);
+        }
+    }
+    const std::vector<std::string> names = transport_names();
+    for (const char *n : {"inproc", "process", "pty", "unix", "udp"}) {
+        assert_true(std::find(names.begin(), names.end(), n) != names.end());
+    }
+}
+
 void test_refusals(void **)
 {
     bool threw = false;
@@ -253,6 +277,7 @@ int main(void)
         cmocka_unit_test(test_resync_after_garbage),
         cmocka_unit_test(test_dead_link_fails_after_retries),
         cmocka_unit_test(test_dead_firmware_reported),
+        cmocka_unit_test(test_transport_table),
         cmocka_unit_test(test_refusals),
         cmocka_unit_test(test_frame_cutter),
     };
