@@ -36,7 +36,8 @@ COMMON_HDRS := $(sort $(wildcard common/include/adcs/*.h))
 FIRMWARE_SRCS := $(sort $(shell find firmware -name '*.c' -not -path 'firmware/ports/*' 2>/dev/null))
 FIRMWARE_HDRS := $(sort $(shell find firmware -name '*.h' -not -path 'firmware/ports/*' 2>/dev/null))
 SCHEMA := common/schema/adcs_messages.toml
-GENERATED := common/include/adcs/messages.h common/src/messages.c
+GENERATED := common/include/adcs/messages.h common/src/messages.c common/include/adcs/params.h \
+             firmware/adcs_params_table.h firmware/adcs_params_table.c
 
 UNIT_SRCS := $(sort $(wildcard tests/unit/test_*.c))
 UNIT_BINS := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(UNIT_SRCS))
@@ -111,7 +112,7 @@ generate:
 check-generated: | $(DEPS_STAMP)
 	@$(PYTHON) tools/gen_messages.py --check
 
-$(GENERATED): $(SCHEMA) tools/gen_messages.py
+$(GENERATED): $(SCHEMA) tools/gen_messages.py tools/gen_params.py
 	@$(PYTHON) tools/gen_messages.py --check >/dev/null || { \
 	  echo "error: $@ is stale against $(SCHEMA); run 'make generate' and commit" >&2; exit 1; }
 	@touch $@

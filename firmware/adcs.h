@@ -235,54 +235,9 @@ int adcs_step(adcs_t *self, const adcs_input_t *in, adcs_output_t *out);
  */
 void adcs_apply_control_config(adcs_t *self);
 
-/*
- * Parameter ids of PARAM_SET / PARAM_GET (docs/control.md, "Parameters",
- * gives units, ranges and defaults). Ids are never reused.
- */
-#define ADCS_PARAM_POINT_MODE 1u             /* 5 ESTIMATE, 6 SUN_POINT, 7 NADIR_POINT */
-#define ADCS_PARAM_AUTONOMOUS 2u             /* 0/1 */
-#define ADCS_PARAM_MAG_CAL_ENABLED 3u        /* 0/1 */
-#define ADCS_PARAM_DIODE_CAL_ENABLED 4u      /* 0/1 */
-#define ADCS_PARAM_DETUMBLE_LAW 10u          /* 0 B-cross, 1 B-dot */
-#define ADCS_PARAM_DETUMBLE_GAIN 11u         /* [N m s], 0 = Avanzini k* */
-#define ADCS_PARAM_DETUMBLE_ENTER 12u        /* [deg/s] */
-#define ADCS_PARAM_DETUMBLE_EXIT 13u         /* [deg/s] */
-#define ADCS_PARAM_DETUMBLE_DWELL 14u        /* [s] */
-#define ADCS_PARAM_RETUMBLE_DWELL 15u        /* [s] */
-#define ADCS_PARAM_BDOT_TAU 16u              /* [s] */
-#define ADCS_PARAM_XI_M 17u                  /* [deg] */
-#define ADCS_PARAM_M_MAX 20u                 /* [A m^2], all axes */
-#define ADCS_PARAM_CONTROL_PERIOD 21u        /* [s] */
-#define ADCS_PARAM_MAG_SETTLE 22u            /* [s] */
-#define ADCS_PARAM_KP 30u                    /* [N m / rad] */
-#define ADCS_PARAM_KD 31u                    /* [N m s / rad] */
-#define ADCS_PARAM_KI 32u                    /* [N m / (rad s)] */
-#define ADCS_PARAM_POINT_ENTER_SIGMA 33u     /* [deg] */
-#define ADCS_PARAM_POINT_EXIT_SIGMA 34u      /* [deg] */
-#define ADCS_PARAM_POINT_DWELL 35u           /* [s] */
-#define ADCS_PARAM_INTEG_ZONE 36u            /* [deg] */
-#define ADCS_PARAM_INTEG_MAX 37u             /* [rad s] */
-#define ADCS_PARAM_NADIR_KP 38u              /* [N m / rad] */
-#define ADCS_PARAM_NADIR_KD 39u              /* [N m s / rad] */
-#define ADCS_PARAM_NADIR_KI 49u              /* [N m / (rad s)] */
-#define ADCS_PARAM_SUN_FACE_X 40u            /* [-] sun_face_B x, y, z: 40, 41, 42 */
-#define ADCS_PARAM_NADIR_FACE_X 43u          /* [-] nadir_face_B x, y, z: 43, 44, 45 */
-#define ADCS_PARAM_NORMAL_FACE_X 46u         /* [-] normal_face_B x, y, z: 46, 47, 48 */
-#define ADCS_PARAM_SAFE_EXIT_DWELL 50u       /* [s] */
-#define ADCS_PARAM_MAG_CAL_SAMPLES 60u       /* [-] */
-#define ADCS_PARAM_MAG_CAL_DECIMATION 61u    /* [steps] */
-#define ADCS_PARAM_MAG_CAL_TIMEOUT 62u       /* [s] */
-#define ADCS_PARAM_DIODE_CAL_TIMEOUT 63u     /* [s] */
-#define ADCS_PARAM_INERTIA_X 70u             /* [kg m^2] x, y, z: 70, 71, 72 */
-#define ADCS_PARAM_RESIDUAL_DIPOLE_X 80u     /* [A m^2] x, y, z: 80, 81, 82 */
-#define ADCS_PARAM_GG_FEEDFORWARD 83u        /* 0/1 */
-#define ADCS_PARAM_RESIDUAL_DIPOLE_EST 86u   /* 0/1 */
-#define ADCS_PARAM_RESIDUAL_DIPOLE_EST_X 87u /* [A m^2] read-only estimate x, y, z: 87, 88, 89 */
-#define ADCS_PARAM_POINT_DAMP_EXIT 84u       /* [deg/s] */
-#define ADCS_PARAM_POINT_DAMP_ENTER 85u      /* [deg/s] */
-#define ADCS_PARAM_ALBEDO_MODEL 90u          /* 0/1 on-board albedo model */
-#define ADCS_PARAM_ALBEDO_RHO 91u            /* [-] its uniform reflectivity */
-#define ADCS_PARAM_ALBEDO_ERR 92u            /* [-] its 1-sigma error, fraction of the albedo */
+/* Parameter ids of PARAM_SET / PARAM_GET (ADCS_PARAM_*), generated from the schema's
+ * [[param]] section (docs/control.md, "Parameters"). Ids are never reused. */
+#include "adcs/params.h"
 
 /*
  * Handle one ground command (SET_MODE, CAL_START, CAL_ABORT, PARAM_SET,

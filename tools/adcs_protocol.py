@@ -245,10 +245,20 @@ def _strip_doc(obj: Any) -> Any:
     return obj
 
 
+#: Keys of a ``[[param]]`` entry the hash covers: the wire contract of
+#: PARAM_SET / PARAM_GET. A parameter's name, default, storage and doc do not
+#: enter it (docs/protocol.md, "Versioning").
+PARAM_HASH_KEYS = frozenset({"id", "array", "type", "unit", "scale", "min", "max", "read_only", "fill"})
+
+
 def canonical_schema_json(raw: Mapping[str, Any]) -> str:
-    """The canonical form of a parsed schema that the schema hash covers."""
+    """The canonical form of a parsed schema that the schema hash covers:
+    everything but ``doc`` keys, and of each parameter only PARAM_HASH_KEYS."""
+    view = _strip_doc(copy.deepcopy(dict(raw)))
+    if "param" in view:
+        view["param"] = [{k: v for k, v in p.items() if k in PARAM_HASH_KEYS} for p in view["param"]]
     return json.dumps(
-        _strip_doc(copy.deepcopy(dict(raw))),
+        view,
         sort_keys=True,
         separators=(",", ":"),
         ensure_ascii=True,

@@ -2,9 +2,14 @@
 """Generate the C99 message definitions and codec from the protocol schema.
 
 Reads common/schema/adcs_messages.toml and writes
-  common/include/adcs/messages.h   structs, enums, flags, ids, sizes, prototypes
+  common/include/adcs/messages.h   structs, enums, flags, ids, sizes, field limits,
+                                   prototypes
   common/src/messages.c            encoders, decoders, validators, dispatch
   docs/protocol.md                 the generated message tables (between markers)
+and from its [[param]] section (tools/gen_params.py)
+  common/include/adcs/params.h     parameter ids and names
+  firmware/adcs_params_table.[ch]  the firmware's parameter table
+  docs/control.md                  the parameter table (between markers)
 
 Usage:
   gen_messages.py [--schema FILE] [--root DIR]      write the files
@@ -31,6 +36,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from gen_common import write_or_check  # noqa: E402
+import gen_params  # noqa: E402
 
 INT_TYPES = {
     # name: (C type, size in bytes, min, max)
@@ -190,6 +196,8 @@ class Schema:
     flags: dict[str, Flags]
     messages: list[Message]
     hash: int
+    params: list[gen_params.Param] = field(default_factory=list)
+    retired_param_ids: list[int] = field(default_factory=list)
 
     @property
     def max_payload(self) -> int:
@@ -208,8 +216,17 @@ def strip_docs(obj):
     return obj
 
 
+def hash_view(raw: dict) -> dict:
+    """What the schema hash covers: everything but `doc` keys, and of each
+    [[param]] entry only its wire contract (gen_params.PARAM_HASH_KEYS)."""
+    view = strip_docs(raw)
+    if "param" in view:
+        view["param"] = [gen_params.hash_view(p) for p in view["param"]]
+    return view
+
+
 def schema_hash(raw: dict) -> int:
-    canon = json.dumps(strip_docs(raw), sort_keys=True, separators=(",", ":"), ensure_ascii=True)
+    canon = json.dumps(hash_view(raw), sort_keys=True, separators=(",", ":"), ensure_ascii=True)
     return int.from_bytes(hashlib.sha256(canon.encode("ascii")).digest()[:4], "big")
 
 
@@ -234,17 +251,24 @@ def load_schema(path: Path) -> Schema:
         raw = tomllib.loads(path.read_text(encoding="utf-8"))
     except (OSError, tomllib.TOMLDecodeError) as exc:
         raise SchemaError(f"{path}: {exc}") from exc
-    _allowed_keys(raw, {"protocol", "enum", "flags", "message"}, "top level")
+    _allowed_keys(raw, {"protocol", "enum", "flags", "message", "param"}, "top level")
     proto = raw.get("protocol")
     if not isinstance(proto, dict):
         raise SchemaError("missing [protocol] table")
-    _allowed_keys(proto, {"name", "version", "retired_ids"}, "[protocol]")
+    _allowed_keys(proto, {"name", "version", "retired_ids", "retired_param_ids"}, "[protocol]")
     version = proto.get("version")
     if not isinstance(version, int) or not 1 <= version <= 255:
         raise SchemaError("protocol.version must be an integer 1..255")
     retired = proto.get("retired_ids", [])
     if not isinstance(retired, list) or not all(isinstance(i, int) for i in retired):
         raise SchemaError("protocol.retired_ids must be a list of integers")
+    retired_params = proto.get("retired_param_ids", [])
+    if not isinstance(retired_params, list) or not all(isinstance(i, int) for i in retired_params):
+        raise SchemaError("protocol.retired_param_ids must be a list of integers")
+    try:
+        params = gen_params.load_params(raw.get("param", []), retired_params)
+    except gen_params.ParamError as exc:
+        raise SchemaError(str(exc)) from exc
 
     enums: dict[str, Enum] = {}
     for e in raw.get("enum", []):
@@ -393,7 +417,8 @@ def load_schema(path: Path) -> Schema:
     if not messages:
         raise SchemaError("no messages")
     messages.sort(key=lambda x: x.id)
-    return Schema(proto.get("name", "adcs"), version, retired, enums, flags, messages, schema_hash(raw))
+    return Schema(proto.get("name", "adcs"), version, retired, enums, flags, messages, schema_hash(raw),
+                  params, retired_params)
 
 
 # --------------------------------------------------------------------------- C helpers
@@ -505,6 +530,17 @@ def gen_header(s: Schema) -> str:
             o.extend(c_comment_lines(field_unit_comment(f), "    "))
             w(f"    {f.ctype} {f.name}{dims};")
         w(f"}} {m.ctype};")
+        limits = [(f, key, getattr(f, key)) for f in m.fields for key in ("min", "max")
+                  if getattr(f, key) is not None]
+        if limits:
+            w(f"/* Limits of the {m.name} fields (the codec's range checks), for clamps. */")
+            for f, key, val in limits:
+                if f.type == "f32":
+                    lit = c_float(val)
+                    lit = f"({lit})" if val < 0 else lit
+                else:
+                    lit = c_int(val, f.wire_type)
+                w(f"#define ADCS_{m.upper}_{f.name.upper()}_{key.upper()} {lit}")
         w("")
     w("/* Any message, tagged with its id. */")
     w("typedef struct {")
@@ -991,10 +1027,21 @@ def main(argv: list[str]) -> int:
     except (OSError, SchemaError) as exc:
         print(f"gen_messages: {exc}", file=sys.stderr)
         return 2
+    control_path = root / "docs/control.md"
+    try:
+        control = gen_params.splice_doc(control_path.read_text(encoding="utf-8"),
+                                        gen_params.gen_doc_table(s.params), "docs/control.md")
+    except (OSError, gen_params.ParamError) as exc:
+        print(f"gen_messages: {exc}", file=sys.stderr)
+        return 2
     outputs = {
         root / "common/include/adcs/messages.h": gen_header(s),
         root / "common/src/messages.c": gen_source(s),
         doc_path: doc,
+        root / "common/include/adcs/params.h": gen_params.gen_ids_header(s.params, s.retired_param_ids),
+        root / "firmware/adcs_params_table.h": gen_params.gen_table_header(),
+        root / "firmware/adcs_params_table.c": gen_params.gen_table_source(s.params),
+        control_path: control,
     }
     return write_or_check("gen_messages", root, outputs, args.check, "`make generate`",
                           f"generated files match the schema (hash 0x{s.hash:08X})")

@@ -166,6 +166,7 @@ CASES: list[tuple[str, str, int, dict[str, Any]]] = [
         "sensor_rejected": 0xFEDCBA98,
         "innov_rejected": 0x0000ABCD,
         "cmd_rejected": 0,
+        "check_failures": 0,
     }),
     ("telemetry_eclipse_faults", "telemetry", 0x2346, {
         "t_us": T0 + 200_000,
@@ -188,6 +189,7 @@ CASES: list[tuple[str, str, int, dict[str, Any]]] = [
         "sensor_rejected": 0x00010000,
         "innov_rejected": 0x7FFFFFFF,
         "cmd_rejected": 0x80000000,
+        "check_failures": 0xFFFF,
     }),
     ("box_command", "box_command", 0xFE01, {
         "t_us": T0 + 100_000,
@@ -246,6 +248,31 @@ CASES: list[tuple[str, str, int, dict[str, Any]]] = [
         "result": "BUSY",
         "mode": "NADIR_POINT",
         "value": 0.0,
+    }),
+    ("command_cal_report", "command", 0x3003, {
+        "cmd_seq": 0x0101,
+        "opcode": "CAL_REPORT",
+        "mode": "BOOT",
+        "cal_target": "MAG",
+        "param_id": 0,
+        "param_value": 0.0,
+    }),
+    ("cal_report_converged", "cal_report", 0x4000, {
+        "t_us": T0 + 300_000,
+        "mag_state": "CONVERGED",
+        "mag_valid": True,
+        "mag_status": 0,
+        "mag_samples": 500,
+        "mag_iterations": 0xFFFF,
+        "mag_scale": [1.0625, 0.9375, 1.5],
+        "mag_angles_rad": [0.015625, -0.0078125, 0.25],
+        "mag_bias_nT": [-1800.5, 250.25, 0.0],
+        "mag_rms_initial_nT": 1234.5,
+        "mag_rms_final_nT": 0.0,
+        "diode_state": "COLLECTING",
+        "diode_applied": False,
+        "diode_count": 8,
+        "diode_updates": 0xDEADBEEF,
     }),
 ]
 

@@ -175,6 +175,7 @@ bool adcs_cmd_opcode_valid(int v)
     case ADCS_CMD_OPCODE_CAL_ABORT:
     case ADCS_CMD_OPCODE_PARAM_SET:
     case ADCS_CMD_OPCODE_PARAM_GET:
+    case ADCS_CMD_OPCODE_CAL_REPORT:
         return true;
     default:
         return false;
@@ -194,6 +195,8 @@ const char *adcs_cmd_opcode_name(int v)
         return "PARAM_SET";
     case ADCS_CMD_OPCODE_PARAM_GET:
         return "PARAM_GET";
+    case ADCS_CMD_OPCODE_CAL_REPORT:
+        return "CAL_REPORT";
     default:
         return "?";
     }
@@ -798,6 +801,7 @@ int adcs_telemetry_encode(const adcs_telemetry_t *m, uint8_t *buf, size_t cap, s
     adcs_put_u32(&w, m->sensor_rejected);
     adcs_put_u32(&w, m->innov_rejected);
     adcs_put_u32(&w, m->cmd_rejected);
+    adcs_put_u16(&w, m->check_failures);
     if (w.overflow || w.pos != need) {
         return ADCS_ERR_NOSPACE;
     }
@@ -865,6 +869,7 @@ int adcs_telemetry_decode(const uint8_t *buf, size_t len, adcs_telemetry_t *m)
     m->sensor_rejected = adcs_get_u32(&r);
     m->innov_rejected = adcs_get_u32(&r);
     m->cmd_rejected = adcs_get_u32(&r);
+    m->check_failures = adcs_get_u16(&r);
     if (r.overflow || r.pos != len) {
         st = ADCS_ERR_LENGTH;
         goto fail;
@@ -1299,6 +1304,172 @@ fail:
     return st;
 }
 
+size_t adcs_cal_report_size(const adcs_cal_report_t *m)
+{
+    size_t n = ADCS_CAL_REPORT_MIN_SIZE;
+    (void)m;
+    return n;
+}
+
+int adcs_cal_report_validate(const adcs_cal_report_t *m)
+{
+    size_t i;
+    if (m == NULL) {
+        return ADCS_ERR_ARG;
+    }
+    if (!adcs_cal_state_valid((int)m->mag_state)) {
+        return ADCS_ERR_ENUM;
+    }
+    for (i = 0; i < 3u; i++) {
+        if (adcs_f32_bits_nonfinite(adcs_f32_bits(m->mag_scale[i]))) {
+            return ADCS_ERR_NONFINITE;
+        }
+    }
+    for (i = 0; i < 3u; i++) {
+        if (adcs_f32_bits_nonfinite(adcs_f32_bits(m->mag_angles_rad[i]))) {
+            return ADCS_ERR_NONFINITE;
+        }
+    }
+    for (i = 0; i < 3u; i++) {
+        if (adcs_f32_bits_nonfinite(adcs_f32_bits(m->mag_bias_nT[i]))) {
+            return ADCS_ERR_NONFINITE;
+        }
+    }
+    if (adcs_f32_bits_nonfinite(adcs_f32_bits(m->mag_rms_initial_nT))) {
+        return ADCS_ERR_NONFINITE;
+    }
+    if (!(m->mag_rms_initial_nT >= 0.0f)) {
+        return ADCS_ERR_RANGE;
+    }
+    if (adcs_f32_bits_nonfinite(adcs_f32_bits(m->mag_rms_final_nT))) {
+        return ADCS_ERR_NONFINITE;
+    }
+    if (!(m->mag_rms_final_nT >= 0.0f)) {
+        return ADCS_ERR_RANGE;
+    }
+    if (!adcs_cal_state_valid((int)m->diode_state)) {
+        return ADCS_ERR_ENUM;
+    }
+    if (m->diode_count > 8u) {
+        return ADCS_ERR_RANGE;
+    }
+    return ADCS_OK;
+}
+
+int adcs_cal_report_encode(const adcs_cal_report_t *m, uint8_t *buf, size_t cap, size_t *len)
+{
+    adcs_writer_t w;
+    size_t need;
+    int st;
+    size_t i;
+    if (m == NULL || buf == NULL || len == NULL) {
+        return ADCS_ERR_ARG;
+    }
+    st = adcs_cal_report_validate(m);
+    if (st != ADCS_OK) {
+        return st;
+    }
+    need = adcs_cal_report_size(m);
+    if (need > cap) {
+        return ADCS_ERR_NOSPACE;
+    }
+    adcs_writer_init(&w, buf, cap);
+    adcs_put_u64(&w, m->t_us);
+    adcs_put_u8(&w, (uint8_t)m->mag_state);
+    adcs_put_bool(&w, m->mag_valid);
+    adcs_put_u8(&w, m->mag_status);
+    adcs_put_u16(&w, m->mag_samples);
+    adcs_put_u16(&w, m->mag_iterations);
+    for (i = 0; i < 3u; i++) {
+        adcs_put_f32(&w, m->mag_scale[i]);
+    }
+    for (i = 0; i < 3u; i++) {
+        adcs_put_f32(&w, m->mag_angles_rad[i]);
+    }
+    for (i = 0; i < 3u; i++) {
+        adcs_put_f32(&w, m->mag_bias_nT[i]);
+    }
+    adcs_put_f32(&w, m->mag_rms_initial_nT);
+    adcs_put_f32(&w, m->mag_rms_final_nT);
+    adcs_put_u8(&w, (uint8_t)m->diode_state);
+    adcs_put_bool(&w, m->diode_applied);
+    adcs_put_u8(&w, m->diode_count);
+    adcs_put_u32(&w, m->diode_updates);
+    if (w.overflow || w.pos != need) {
+        return ADCS_ERR_NOSPACE;
+    }
+    *len = w.pos;
+    return ADCS_OK;
+}
+
+int adcs_cal_report_decode(const uint8_t *buf, size_t len, adcs_cal_report_t *m)
+{
+    adcs_reader_t r;
+    int st = ADCS_OK;
+    size_t i;
+    uint8_t b;
+    if (buf == NULL || m == NULL) {
+        return ADCS_ERR_ARG;
+    }
+    memset(m, 0, sizeof *m);
+    if (len < ADCS_CAL_REPORT_MIN_SIZE || len > ADCS_CAL_REPORT_MAX_SIZE) {
+        return ADCS_ERR_LENGTH;
+    }
+    adcs_reader_init(&r, buf, len);
+    m->t_us = adcs_get_u64(&r);
+    b = adcs_get_u8(&r);
+    if (!adcs_cal_state_valid((int)b)) {
+        st = ADCS_ERR_ENUM;
+        goto fail;
+    }
+    m->mag_state = (adcs_cal_state_t)b;
+    b = adcs_get_u8(&r);
+    if (b > 1u) {
+        st = ADCS_ERR_BOOL;
+        goto fail;
+    }
+    m->mag_valid = (b == 1u);
+    m->mag_status = adcs_get_u8(&r);
+    m->mag_samples = adcs_get_u16(&r);
+    m->mag_iterations = adcs_get_u16(&r);
+    for (i = 0; i < 3u; i++) {
+        m->mag_scale[i] = adcs_f32_from_bits(adcs_get_u32(&r));
+    }
+    for (i = 0; i < 3u; i++) {
+        m->mag_angles_rad[i] = adcs_f32_from_bits(adcs_get_u32(&r));
+    }
+    for (i = 0; i < 3u; i++) {
+        m->mag_bias_nT[i] = adcs_f32_from_bits(adcs_get_u32(&r));
+    }
+    m->mag_rms_initial_nT = adcs_f32_from_bits(adcs_get_u32(&r));
+    m->mag_rms_final_nT = adcs_f32_from_bits(adcs_get_u32(&r));
+    b = adcs_get_u8(&r);
+    if (!adcs_cal_state_valid((int)b)) {
+        st = ADCS_ERR_ENUM;
+        goto fail;
+    }
+    m->diode_state = (adcs_cal_state_t)b;
+    b = adcs_get_u8(&r);
+    if (b > 1u) {
+        st = ADCS_ERR_BOOL;
+        goto fail;
+    }
+    m->diode_applied = (b == 1u);
+    m->diode_count = adcs_get_u8(&r);
+    m->diode_updates = adcs_get_u32(&r);
+    if (r.overflow || r.pos != len) {
+        st = ADCS_ERR_LENGTH;
+        goto fail;
+    }
+    st = adcs_cal_report_validate(m);
+    if (st == ADCS_OK) {
+        return ADCS_OK;
+    }
+fail:
+    memset(m, 0, sizeof *m);
+    return st;
+}
+
 const char *adcs_msg_name(uint8_t id)
 {
     switch (id) {
@@ -1320,6 +1491,8 @@ const char *adcs_msg_name(uint8_t id)
         return "command";
     case ADCS_MSG_COMMAND_ACK:
         return "command_ack";
+    case ADCS_MSG_CAL_REPORT:
+        return "cal_report";
     default:
         return NULL;
     }
@@ -1340,6 +1513,7 @@ static const struct {
     {ADCS_MSG_BOX_MEASUREMENT, ADCS_BOX_MEASUREMENT_MIN_SIZE, ADCS_BOX_MEASUREMENT_MAX_SIZE},
     {ADCS_MSG_COMMAND, ADCS_COMMAND_MIN_SIZE, ADCS_COMMAND_MAX_SIZE},
     {ADCS_MSG_COMMAND_ACK, ADCS_COMMAND_ACK_MIN_SIZE, ADCS_COMMAND_ACK_MAX_SIZE},
+    {ADCS_MSG_CAL_REPORT, ADCS_CAL_REPORT_MIN_SIZE, ADCS_CAL_REPORT_MAX_SIZE},
 };
 
 int adcs_msg_payload_bounds(uint8_t id, size_t *min_size, size_t *max_size)
@@ -1383,6 +1557,8 @@ int adcs_msg_encode(const adcs_msg_t *msg, uint8_t *buf, size_t cap, size_t *len
         return adcs_command_encode(&msg->u.command, buf, cap, len);
     case ADCS_MSG_COMMAND_ACK:
         return adcs_command_ack_encode(&msg->u.command_ack, buf, cap, len);
+    case ADCS_MSG_CAL_REPORT:
+        return adcs_cal_report_encode(&msg->u.cal_report, buf, cap, len);
     default:
         return ADCS_ERR_UNKNOWN_ID;
     }
@@ -1422,6 +1598,9 @@ int adcs_msg_decode(uint8_t id, const uint8_t *buf, size_t len, adcs_msg_t *msg)
         break;
     case ADCS_MSG_COMMAND_ACK:
         st = adcs_command_ack_decode(buf, len, &msg->u.command_ack);
+        break;
+    case ADCS_MSG_CAL_REPORT:
+        st = adcs_cal_report_decode(buf, len, &msg->u.cal_report);
         break;
     default:
         return ADCS_ERR_UNKNOWN_ID;

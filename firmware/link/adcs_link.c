@@ -62,11 +62,64 @@ static void send_msg(adcs_link_t *self, const adcs_msg_t *msg)
     self->tx_seq = (uint16_t)(self->tx_seq + 1u);
 }
 
-/* Send the answer to a stepped sensor packet: ActuatorCommand then Telemetry,
- * the telemetry's link counters filled in at the time of sending. */
+static float finite_or_zero(float v)
+{
+    return isfinite(v) ? v : 0.0f;
+}
+
+int adcs_link_cal_report(const adcs_link_t *self, adcs_cal_report_t *out)
+{
+    const adcs_t *a;
+    const adcs_telemetry_t *tm;
+    int i;
+    if (self == NULL || out == NULL) {
+        return ADCS_ERR_ARG;
+    }
+    a = &self->adcs;
+    tm = &self->last_out.telemetry;
+    memset(out, 0, sizeof *out);
+    out->t_us = self->have_last ? self->last_t_us : 0u;
+    out->mag_state = self->have_last ? tm->mag_cal_state : ADCS_CAL_STATE_IDLE;
+    out->mag_valid = a->mag_params_valid != 0u;
+    out->mag_status = (uint8_t)a->mag_report.status;
+    out->mag_samples = a->mag_report.n_samples;
+    out->mag_iterations = a->mag_report.iterations;
+    out->mag_scale[0] = finite_or_zero(a->mag_params.a);
+    out->mag_scale[1] = finite_or_zero(a->mag_params.b);
+    out->mag_scale[2] = finite_or_zero(a->mag_params.c);
+    out->mag_angles_rad[0] = finite_or_zero(a->mag_params.rho_rad);
+    out->mag_angles_rad[1] = finite_or_zero(a->mag_params.phi_rad);
+    out->mag_angles_rad[2] = finite_or_zero(a->mag_params.lambda_rad);
+    for (i = 0; i < 3; i++) {
+        out->mag_bias_nT[i] = finite_or_zero(a->mag_params.bias_nT[i]);
+    }
+    out->mag_rms_initial_nT = fabsf(finite_or_zero(a->mag_report.initial_rms_nT));
+    out->mag_rms_final_nT = fabsf(finite_or_zero(a->mag_report.residual_rms_nT));
+    out->diode_state = self->have_last ? tm->diode_cal_state : ADCS_CAL_STATE_IDLE;
+    out->diode_applied = a->diode_cal_applied != 0u;
+    out->diode_count = (a->diode_cal.n_diodes <= 8u) ? a->diode_cal.n_diodes : 8u;
+    out->diode_updates = a->diode_cal.n_diode_updates;
+    return ADCS_OK;
+}
+
+static void send_cal_report(adcs_link_t *self)
+{
+    adcs_msg_t msg;
+    msg.id = (uint8_t)ADCS_MSG_CAL_REPORT;
+    (void)adcs_link_cal_report(self, &msg.u.cal_report);
+    send_msg(self, &msg);
+    self->stats.cal_reports = inc_sat(self->stats.cal_reports);
+}
+
+/* Send the answer to a stepped sensor packet: the CalReport if the step
+ * carried one, then ActuatorCommand and Telemetry, the telemetry's link
+ * counters filled in at the time of sending. */
 static void send_answer(adcs_link_t *self)
 {
     adcs_msg_t msg;
+    if (self->last_out_report) {
+        send_cal_report(self);
+    }
     msg.id = (uint8_t)ADCS_MSG_ACTUATOR_COMMAND;
     msg.u.actuator_command = self->last_out.actuator;
     send_msg(self, &msg);
@@ -74,6 +127,17 @@ static void send_answer(adcs_link_t *self)
     msg.u.telemetry = self->last_out.telemetry;
     msg.u.telemetry.rx_rejected = adcs_link_rejected(self);
     send_msg(self, &msg);
+}
+
+/* 1 when a calibration state became CONVERGED between two telemetries. */
+static uint8_t cal_converged(const adcs_telemetry_t *before, const adcs_telemetry_t *after)
+{
+    return (after->mag_cal_state == ADCS_CAL_STATE_CONVERGED &&
+            before->mag_cal_state != ADCS_CAL_STATE_CONVERGED) ||
+                   (after->diode_cal_state == ADCS_CAL_STATE_CONVERGED &&
+                    before->diode_cal_state != ADCS_CAL_STATE_CONVERGED)
+               ? 1u
+               : 0u;
 }
 
 static void on_sensor_packet(adcs_link_t *self, const adcs_sensor_packet_t *p)
@@ -119,42 +183,11 @@ static void on_sensor_packet(adcs_link_t *self, const adcs_sensor_packet_t *p)
         return;
     }
     self->stats.sensor_packets = inc_sat(self->stats.sensor_packets);
+    self->last_out_report = cal_converged(&self->last_out.telemetry, &out.telemetry);
     self->last_out = out;
     self->last_t_us = p->t_us;
     self->have_last = 1u;
     send_answer(self);
-}
-
-/* The value of a read-only link parameter (adcs_link.h); 0 if id is not one. */
-static float link_param(const adcs_link_t *self, uint16_t id)
-{
-    const mag_cal_params_t *p = &self->adcs.mag_params;
-    switch (id) {
-    case ADCS_LINK_PARAM_MAG_A:
-        return p->a;
-    case ADCS_LINK_PARAM_MAG_A + 1u:
-        return p->b;
-    case ADCS_LINK_PARAM_MAG_A + 2u:
-        return p->c;
-    case ADCS_LINK_PARAM_MAG_RHO:
-        return p->rho_rad;
-    case ADCS_LINK_PARAM_MAG_RHO + 1u:
-        return p->phi_rad;
-    case ADCS_LINK_PARAM_MAG_RHO + 2u:
-        return p->lambda_rad;
-    case ADCS_LINK_PARAM_MAG_BIAS_X:
-    case ADCS_LINK_PARAM_MAG_BIAS_X + 1u:
-    case ADCS_LINK_PARAM_MAG_BIAS_X + 2u:
-        return p->bias_nT[id - ADCS_LINK_PARAM_MAG_BIAS_X];
-    case ADCS_LINK_PARAM_MAG_VALID:
-        return self->adcs.mag_params_valid ? 1.0f : 0.0f;
-    case ADCS_LINK_PARAM_MAG_RMS_INITIAL:
-        return self->adcs.mag_report.initial_rms_nT;
-    case ADCS_LINK_PARAM_MAG_RMS_FINAL:
-        return self->adcs.mag_report.residual_rms_nT;
-    default:
-        return 0.0f;
-    }
 }
 
 static void on_command(adcs_link_t *self, const adcs_command_t *cmd)
@@ -166,19 +199,21 @@ static void on_command(adcs_link_t *self, const adcs_command_t *cmd)
     if (self->have_ack && cmd->cmd_seq == self->last_ack.cmd_seq) {
         self->stats.retransmissions = inc_sat(self->stats.retransmissions);
         *ack = self->last_ack;
+        if (ack->opcode == ADCS_CMD_OPCODE_CAL_REPORT) {
+            send_cal_report(self);
+        }
         send_msg(self, &msg);
         return;
     }
-    if (cmd->param_id >= ADCS_LINK_PARAM_FIRST && cmd->param_id <= ADCS_LINK_PARAM_LAST &&
-        (cmd->opcode == ADCS_CMD_OPCODE_PARAM_GET || cmd->opcode == ADCS_CMD_OPCODE_PARAM_SET)) {
-        const float v = link_param(self, cmd->param_id);
+    if (cmd->opcode == ADCS_CMD_OPCODE_CAL_REPORT) {
+        /* Answered by the link, which holds the results (adcs_link_cal_report);
+         * the report covers both calibrations whatever cal_target says. */
         ack->cmd_seq = cmd->cmd_seq;
         ack->opcode = cmd->opcode;
-        ack->result = cmd->opcode == ADCS_CMD_OPCODE_PARAM_GET && isfinite(v)
-                          ? ADCS_CMD_RESULT_OK
-                          : ADCS_CMD_RESULT_UNKNOWN_PARAM;
+        ack->result = ADCS_CMD_RESULT_OK;
         ack->mode = (adcs_adcs_mode_t)self->adcs.mm.mode;
-        ack->value = (ack->result == ADCS_CMD_RESULT_OK) ? v : 0.0f;
+        ack->value = 0.0f;
+        send_cal_report(self);
     } else if (adcs_command(&self->adcs, cmd, ack) != ADCS_OK) {
         /* Only NULL arguments fail, which cannot happen here; answer anyway. */
         ack->cmd_seq = cmd->cmd_seq;

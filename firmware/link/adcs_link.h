@@ -2,10 +2,16 @@
  * The firmware's end of the packet link (docs/sil.md, "Lockstep"): bytes in,
  * bytes out, nothing else. Frames cut from the byte stream are dispatched by
  * message id:
- *   SensorPacket -> adcs_step   -> ActuatorCommand + Telemetry frames
+ *   SensorPacket -> adcs_step   -> [CalReport] + ActuatorCommand + Telemetry frames
  *   Command      -> adcs_command -> CommandAck frame
+ *   Command CAL_REPORT           -> CalReport + CommandAck frames (answered here)
  *   Heartbeat    -> accepted, no answer
  *   anything else (or a frame the decoder rejects) -> rejected and counted.
+ * The CalReport (the calibration results in force, adcs_link_cal_report())
+ * rides with the answer of the step in which the telemetry's mag_cal_state or
+ * diode_cal_state becomes CONVERGED, and answers a CAL_REPORT command. It
+ * always comes before the frame that completes an answer (Telemetry, or the
+ * CommandAck), so a host that waits for that frame has every frame of it.
  * Every rejected frame counts once in adcs_link_rejected(), which the
  * Telemetry's rx_rejected reports.
  *
@@ -37,22 +43,13 @@ extern "C" {
 #endif
 
 /*
- * Read-only link parameters: PARAM_GET of these ids is answered by the link
- * from the flight state (the firmware's own parameter table, adcs.h, uses
- * ids below 0x8000); PARAM_SET of them is refused (UNKNOWN_PARAM). The
- * magnetometer calibration in force (mag_cal.h, mag_cal_params_t):
+ * The link parameters 0xF000-0xF00B (the magnetometer calibration read by
+ * PARAM_GET) are retired (schema, protocol.retired_param_ids): the CalReport
+ * message carries them. A PARAM_GET of them now answers UNKNOWN_PARAM.
  */
-#define ADCS_LINK_PARAM_MAG_A 0xF000u           /* [-] scale a; b, c at +1, +2 */
-#define ADCS_LINK_PARAM_MAG_RHO 0xF003u         /* [rad] rho; phi, lambda at +1, +2 */
-#define ADCS_LINK_PARAM_MAG_BIAS_X 0xF006u      /* [nT] bias x; y, z at +1, +2 */
-#define ADCS_LINK_PARAM_MAG_VALID 0xF009u       /* [-] 1 once a calibration converged */
-#define ADCS_LINK_PARAM_MAG_RMS_INITIAL 0xF00Au /* [nT] residual rms of the initial guess */
-#define ADCS_LINK_PARAM_MAG_RMS_FINAL 0xF00Bu   /* [nT] residual rms at the solution */
-#define ADCS_LINK_PARAM_FIRST ADCS_LINK_PARAM_MAG_A
-#define ADCS_LINK_PARAM_LAST ADCS_LINK_PARAM_MAG_RMS_FINAL
 
-/* Largest answer to one received frame: ActuatorCommand + Telemetry frames. */
-#define ADCS_LINK_REPLY_MAX (2u * ADCS_FRAME_MAX_ENCODED)
+/* Largest answer to one received frame: CalReport + ActuatorCommand + Telemetry frames. */
+#define ADCS_LINK_REPLY_MAX (3u * ADCS_FRAME_MAX_ENCODED)
 
 /* Transmit buffer; holds the answers of at least two received frames. */
 #ifndef ADCS_LINK_TX_CAP
@@ -74,6 +71,7 @@ typedef struct {
     uint32_t commands;        /* [-] commands executed (retransmissions excluded) */
     uint32_t cmd_rejected;    /* [-] commands answered with a result other than OK */
     uint32_t tx_overflow;     /* [-] answer frames dropped for want of transmit space */
+    uint32_t cal_reports;     /* [-] CalReport frames sent (retransmissions included) */
 } adcs_link_stats_t;
 
 typedef struct {
@@ -81,6 +79,7 @@ typedef struct {
     adcs_rx_t rx;                 /* stream receiver (cuts and decodes frames, reject counters) */
     adcs_frame_t frame;           /* scratch: the frame being dispatched */
     adcs_output_t last_out;       /* answer to the last stepped sensor packet (retransmissions) */
+    uint8_t last_out_report;      /* 1 if that answer carried a CalReport (sent again with it) */
     uint64_t last_t_us;           /* [us] t_us of the last stepped sensor packet */
     uint8_t have_last;            /* 1 once a sensor packet was stepped */
     adcs_command_ack_t last_ack;  /* answer to the last command (retransmissions) */
@@ -115,6 +114,15 @@ int adcs_link_rx(adcs_link_t *self, const uint8_t *bytes, size_t n);
  * written; 0 when nothing is pending or an argument is NULL.
  */
 size_t adcs_link_take_tx(adcs_link_t *self, uint8_t *out, size_t cap);
+
+/*
+ * The calibration results in force, as the CalReport sends them: the
+ * magnetometer fit (identity until one converged), its last solve's status,
+ * sample count and residuals (non-finite values as 0), and the photodiode
+ * calibration's summary; t_us of the last step. Returns ADCS_OK, or
+ * ADCS_ERR_ARG for NULL (*out untouched).
+ */
+int adcs_link_cal_report(const adcs_link_t *self, adcs_cal_report_t *out);
 
 /* Every frame rejected since init (decoder rejects, unexpected ids, stale and
  * refused sensor packets): Telemetry's rx_rejected. */

@@ -446,7 +446,7 @@ EstimatorEvalResult run_estimator_eval(const EstimatorEvalConfig &c, const std::
             adcs_command_t cmd{};
             adcs_command_ack_t ack{};
             cmd.opcode = ADCS_CMD_OPCODE_PARAM_GET;
-            cmd.param_id = static_cast<std::uint16_t>(87 + i);
+            cmd.param_id = static_cast<std::uint16_t>(ADCS_PARAM_RESIDUAL_DIPOLE_EST_X + i);
             if (adcs_command(fw.get(), &cmd, &ack) == ADCS_OK && ack.result == ADCS_CMD_RESULT_OK) {
                 loop.residual_dipole_est_Am2[i] = static_cast<double>(ack.value);
             }

@@ -10,6 +10,7 @@
 #include "adcs/messages.h"
 #include "adcs/status.h"
 #include "../../firmware/adcs.h"
+#include "../../firmware/adcs_params_table.h"
 
 static adcs_command_ack_t cmd(adcs_t *a, uint8_t opcode, uint8_t mode, uint8_t target, uint16_t id,
                               float value)
@@ -165,6 +166,40 @@ static void test_albedo_params(void **state)
     assert_true(a.cfg.albedo.rho == 0.3f && a.cfg.albedo_err_rel == 0.5f);
 }
 
+/* The generated table (adcs_params_table.c, from the schema's [[param]] section):
+ * ids strictly increasing, each one answered by PARAM_GET with the schema's
+ * default on a default configuration, a writable one accepting that default
+ * back and refusing a value just outside its range, a read-only one refusing
+ * any PARAM_SET; CAL_REPORT is the link's (adcs_link.h), not adcs_command's. */
+static void test_table_matches_schema(void **state)
+{
+    static adcs_t a;
+    size_t k;
+    (void)state;
+    setup(&a);
+    for (k = 0; k < (size_t)ADCS_PARAM_COUNT; k++) {
+        const adcs_param_desc_t *d = &adcs_param_table[k];
+        const adcs_command_ack_t g = pget(&a, d->id);
+        if (k > 0u) {
+            assert_true(d->id > adcs_param_table[k - 1u].id);
+        }
+        assert_int_equal(g.result, ADCS_CMD_RESULT_OK);
+        assert_float_equal(g.value, d->def, 1e-6 * fabs(d->def) + 1e-12);
+        if ((d->flags & ADCS_PARAM_FLAG_READ_ONLY) != 0u) {
+            assert_int_equal(pset(&a, d->id, g.value).result, ADCS_CMD_RESULT_BAD_ARGUMENT);
+            continue;
+        }
+        assert_int_equal(pset(&a, d->id, g.value).result, ADCS_CMD_RESULT_OK);
+        assert_int_equal(pset(&a, d->id, d->max * 1.001f + 1.0f).result,
+                         ADCS_CMD_RESULT_BAD_ARGUMENT);
+        assert_int_equal(pset(&a, d->id, d->min - 1.0f - fabsf(d->min)).result,
+                         ADCS_CMD_RESULT_BAD_ARGUMENT);
+    }
+    assert_int_equal(pget(&a, 0xF000u).result, ADCS_CMD_RESULT_UNKNOWN_PARAM); /* retired */
+    assert_int_equal(cmd(&a, ADCS_CMD_OPCODE_CAL_REPORT, 0u, 0u, 0u, 0.0f).result,
+                     ADCS_CMD_RESULT_BAD_OPCODE);
+}
+
 static void test_set_mode(void **state)
 {
     static adcs_t a;
@@ -249,6 +284,7 @@ int main(void)
         cmocka_unit_test(test_null_and_opcode),    cmocka_unit_test(test_params),
         cmocka_unit_test(test_set_mode),           cmocka_unit_test(test_calibration_commands),
         cmocka_unit_test(test_read_only_estimate), cmocka_unit_test(test_albedo_params),
+        cmocka_unit_test(test_table_matches_schema),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

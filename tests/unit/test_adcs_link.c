@@ -253,32 +253,83 @@ static void test_command_executed(void **state)
     assert_int_equal(link_state.stats.cmd_rejected, 0);
 }
 
-/* The link's read-only parameters: the magnetometer calibration in force. */
-static void test_link_parameters(void **state)
+/* CAL_REPORT is answered by the link: the CalReport first, then the ack; a
+ * retransmitted CAL_REPORT gets both again; the retired link parameter ids
+ * (0xF000-0xF00B) are unknown now. */
+static void test_cal_report_on_command(void **state)
 {
     uint8_t f[3 * ADCS_FRAME_MAX_ENCODED];
     adcs_msg_t m;
     answers_t a;
     size_t n;
+    const adcs_cal_report_t *r;
     (void)state;
     setup_link();
     link_state.adcs.mag_params.bias_nT[1] = -1800.0f;
-    m = param_get(1u, (uint16_t)(ADCS_LINK_PARAM_MAG_A + 1u));
+    m = param_get(1u, 0u);
+    m.u.command.opcode = ADCS_CMD_OPCODE_CAL_REPORT;
     n = encode(&m, 0u, f, sizeof f);
-    m.u.command.cmd_seq = 2u;
-    m.u.command.param_id = ADCS_LINK_PARAM_MAG_BIAS_X + 1u;
-    n += encode(&m, 1u, f + n, sizeof f - n);
-    m.u.command.cmd_seq = 3u;
-    m.u.command.opcode = ADCS_CMD_OPCODE_PARAM_SET;
-    m.u.command.param_value = 2.0f;
+    n += encode(&m, 1u, f + n, sizeof f - n); /* the same cmd_seq: a retransmission */
+    m = param_get(2u, 0xF001u);
     n += encode(&m, 2u, f + n, sizeof f - n);
     exchange(f, n, &a);
+    assert_int_equal(a.n, 5);
+    assert_int_equal(a.frames[0].msg.id, ADCS_MSG_CAL_REPORT);
+    r = &a.frames[0].msg.u.cal_report;
+    assert_true(r->mag_scale[1] == 1.0f); /* identity before calibration */
+    assert_true(r->mag_bias_nT[1] == -1800.0f);
+    assert_false(r->mag_valid);
+    assert_int_equal(r->mag_state, ADCS_CAL_STATE_IDLE);
+    assert_int_equal(r->t_us, 0u);
+    assert_int_equal(a.frames[1].msg.id, ADCS_MSG_COMMAND_ACK);
+    assert_int_equal(a.frames[1].msg.u.command_ack.opcode, ADCS_CMD_OPCODE_CAL_REPORT);
+    assert_int_equal(a.frames[1].msg.u.command_ack.result, ADCS_CMD_RESULT_OK);
+    assert_int_equal(a.frames[2].msg.id, ADCS_MSG_CAL_REPORT);
+    assert_int_equal(a.frames[3].msg.id, ADCS_MSG_COMMAND_ACK);
+    assert_int_equal(a.frames[3].msg.u.command_ack.cmd_seq, 1);
+    assert_int_equal(a.frames[4].msg.u.command_ack.result, ADCS_CMD_RESULT_UNKNOWN_PARAM);
+    assert_int_equal(link_state.stats.cal_reports, 2);
+    assert_int_equal(link_state.stats.commands, 2);
+    assert_int_equal(adcs_link_cal_report(NULL, NULL), ADCS_ERR_ARG);
+}
+
+/* The step in which the telemetry's mag_cal_state becomes CONVERGED carries a
+ * CalReport before its ActuatorCommand and Telemetry (again when retransmitted);
+ * the next step does not. */
+static void test_cal_report_on_convergence(void **state)
+{
+    uint8_t f[ADCS_FRAME_MAX_ENCODED];
+    answers_t a;
+    size_t n;
+    (void)state;
+    setup_link();
+    n = sensor_frame(T0_US, 0u, f, sizeof f);
+    exchange(f, n, &a);
+    assert_int_equal(a.n, 2);
+    link_state.adcs.mag_cal_state = (uint8_t)ADCS_CAL_STATE_CONVERGED;
+    link_state.adcs.mag_params_valid = 1u;
+    link_state.adcs.mag_params.a = 1.05f;
+    link_state.adcs.mag_report.n_samples = 500u;
+    link_state.adcs.mag_report.residual_rms_nT = 120.0f;
+    n = sensor_frame(T0_US + 1000000u, 1u, f, sizeof f);
+    exchange(f, n, &a);
     assert_int_equal(a.n, 3);
-    assert_int_equal(a.frames[0].msg.u.command_ack.result, ADCS_CMD_RESULT_OK);
-    assert_true(a.frames[0].msg.u.command_ack.value == 1.0f); /* identity before calibration */
-    assert_true(a.frames[1].msg.u.command_ack.value == -1800.0f);
-    assert_int_equal(a.frames[2].msg.u.command_ack.result, ADCS_CMD_RESULT_UNKNOWN_PARAM);
-    assert_true(link_state.adcs.mag_params.bias_nT[1] == -1800.0f);
+    assert_int_equal(a.frames[0].msg.id, ADCS_MSG_CAL_REPORT);
+    assert_int_equal(a.frames[0].msg.u.cal_report.t_us, T0_US + 1000000u);
+    assert_int_equal(a.frames[0].msg.u.cal_report.mag_state, ADCS_CAL_STATE_CONVERGED);
+    assert_true(a.frames[0].msg.u.cal_report.mag_valid);
+    assert_true(a.frames[0].msg.u.cal_report.mag_scale[0] == 1.05f);
+    assert_int_equal(a.frames[0].msg.u.cal_report.mag_samples, 500);
+    assert_true(a.frames[0].msg.u.cal_report.mag_rms_final_nT == 120.0f);
+    assert_int_equal(a.frames[1].msg.id, ADCS_MSG_ACTUATOR_COMMAND);
+    assert_int_equal(a.frames[2].msg.id, ADCS_MSG_TELEMETRY);
+    exchange(f, n, &a); /* retransmission: the same answer */
+    assert_int_equal(a.n, 3);
+    assert_int_equal(a.frames[0].msg.id, ADCS_MSG_CAL_REPORT);
+    n = sensor_frame(T0_US + 2000000u, 2u, f, sizeof f);
+    exchange(f, n, &a);
+    assert_int_equal(a.n, 2);
+    assert_int_equal(link_state.stats.cal_reports, 2);
 }
 
 static void test_heartbeat_accepted_silently(void **state)
@@ -419,7 +470,8 @@ int main(void)
         cmocka_unit_test(test_time_jump_steps_with_zero_dt),
         cmocka_unit_test(test_command_answered),
         cmocka_unit_test(test_command_executed),
-        cmocka_unit_test(test_link_parameters),
+        cmocka_unit_test(test_cal_report_on_command),
+        cmocka_unit_test(test_cal_report_on_convergence),
         cmocka_unit_test(test_heartbeat_accepted_silently),
         cmocka_unit_test(test_malformed_frames_counted_then_resync),
         cmocka_unit_test(test_backpressure_and_byte_feeding),

@@ -169,8 +169,8 @@ static void encoder_needs_room(void **state)
     size_t n = 0;
     (void)state;
     golden_sample("telemetry", &m);
-    assert_int_equal(adcs_msg_encode(&m, buf, 124, &n), ADCS_ERR_NOSPACE);
-    assert_int_equal(adcs_msg_encode(&m, buf, 125, &n), ADCS_OK);
+    assert_int_equal(adcs_msg_encode(&m, buf, 126, &n), ADCS_ERR_NOSPACE);
+    assert_int_equal(adcs_msg_encode(&m, buf, 127, &n), ADCS_OK);
     assert_int_equal(adcs_msg_encode(NULL, buf, sizeof buf, &n), ADCS_ERR_ARG);
     assert_int_equal(adcs_telemetry_encode(&m.u.telemetry, NULL, 0, &n), ADCS_ERR_ARG);
 }

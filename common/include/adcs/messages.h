@@ -17,9 +17,9 @@ extern "C" {
 #endif
 
 #define ADCS_PROTOCOL_VERSION 1u
-#define ADCS_SCHEMA_HASH 0xA2B69E75u
-#define ADCS_MSG_COUNT 9u
-#define ADCS_MSG_MAX_PAYLOAD 125u
+#define ADCS_SCHEMA_HASH 0x62D721FDu
+#define ADCS_MSG_COUNT 10u
+#define ADCS_MSG_MAX_PAYLOAD 127u
 
 /* ------------------------------------------------------------------ message ids */
 #define ADCS_MSG_HEARTBEAT 1u
@@ -31,6 +31,7 @@ extern "C" {
 #define ADCS_MSG_BOX_MEASUREMENT 7u
 #define ADCS_MSG_COMMAND 8u
 #define ADCS_MSG_COMMAND_ACK 9u
+#define ADCS_MSG_CAL_REPORT 10u
 
 /* ------------------------------------------------------------------ enums */
 /* Who sent a frame. */
@@ -104,6 +105,7 @@ typedef enum {
     ADCS_CMD_OPCODE_CAL_ABORT = 3, /* abort the calibration `cal_target` */
     ADCS_CMD_OPCODE_PARAM_SET = 4, /* set parameter `param_id` to `param_value` */
     ADCS_CMD_OPCODE_PARAM_GET = 5, /* read parameter `param_id`; the value comes back in the ack */
+    ADCS_CMD_OPCODE_CAL_REPORT = 6, /* send the calibration report: the ack, then one CalReport frame */
 } adcs_cmd_opcode_t;
 /* True when v is a defined cmd_opcode value. */
 bool adcs_cmd_opcode_valid(int v);
@@ -237,6 +239,16 @@ typedef struct {
     /* torque coils were energised while the magnetometer sampled */
     bool coil_on;
 } adcs_sensor_packet_t;
+/* Limits of the sensor_packet fields (the codec's range checks), for clamps. */
+#define ADCS_SENSOR_PACKET_MAG_B_NT_MIN (-10000000.0f)
+#define ADCS_SENSOR_PACKET_MAG_B_NT_MAX 10000000.0f
+#define ADCS_SENSOR_PACKET_GYRO_B_RAD_S_MIN (-100.0f)
+#define ADCS_SENSOR_PACKET_GYRO_B_RAD_S_MAX 100.0f
+#define ADCS_SENSOR_PACKET_N_DIODES_MAX 8u
+#define ADCS_SENSOR_PACKET_DIODE_CURRENT_UA_MIN (-1000000.0f)
+#define ADCS_SENSOR_PACKET_DIODE_CURRENT_UA_MAX 1000000.0f
+#define ADCS_SENSOR_PACKET_GPS_R_E_M_MIN (-100000000.0f)
+#define ADCS_SENSOR_PACKET_GPS_R_E_M_MAX 100000000.0f
 
 /* actuator_command (id 4): Torque-coil command from the ADCS to the coil drivers (or simulator). */
 /* Payload: 37 bytes. */
@@ -254,11 +266,17 @@ typedef struct {
     /* how long the coils stay on after this command, microseconds; then off until the next command (duty cycling) [max 10000000] */
     uint32_t on_time_us;
 } adcs_actuator_command_t;
+/* Limits of the actuator_command fields (the codec's range checks), for clamps. */
+#define ADCS_ACTUATOR_COMMAND_DIPOLE_B_AM2_MIN (-100.0f)
+#define ADCS_ACTUATOR_COMMAND_DIPOLE_B_AM2_MAX 100.0f
+#define ADCS_ACTUATOR_COMMAND_COIL_DUTY_MIN (-1.0f)
+#define ADCS_ACTUATOR_COMMAND_COIL_DUTY_MAX 1.0f
+#define ADCS_ACTUATOR_COMMAND_ON_TIME_US_MAX 10000000u
 
 /* telemetry (id 5): ADCS state after one step. */
-/* Payload: 125 bytes. */
-#define ADCS_TELEMETRY_MIN_SIZE 125u
-#define ADCS_TELEMETRY_MAX_SIZE 125u
+/* Payload: 127 bytes. */
+#define ADCS_TELEMETRY_MIN_SIZE 127u
+#define ADCS_TELEMETRY_MAX_SIZE 127u
 typedef struct {
     /* time tag of the step, microseconds since 1970-01-01T00:00:00Z */
     uint64_t t_us;
@@ -298,7 +316,24 @@ typedef struct {
     uint32_t innov_rejected;
     /* commands answered with a result other than OK since reset */
     uint32_t cmd_rejected;
+    /* failed flight invariant checks since reset (saturates) */
+    uint16_t check_failures;
 } adcs_telemetry_t;
+/* Limits of the telemetry fields (the codec's range checks), for clamps. */
+#define ADCS_TELEMETRY_Q_BN_MIN (-1.0010000467300415f)
+#define ADCS_TELEMETRY_Q_BN_MAX 1.0010000467300415f
+#define ADCS_TELEMETRY_OMEGA_BN_B_RAD_S_MIN (-100.0f)
+#define ADCS_TELEMETRY_OMEGA_BN_B_RAD_S_MAX 100.0f
+#define ADCS_TELEMETRY_GYRO_BIAS_B_RAD_S_MIN (-1.0f)
+#define ADCS_TELEMETRY_GYRO_BIAS_B_RAD_S_MAX 1.0f
+#define ADCS_TELEMETRY_COV_DIAG_MIN 0.0f
+#define ADCS_TELEMETRY_COV_DIAG_MAX 1000000.0f
+#define ADCS_TELEMETRY_SUN_B_MIN (-1.0010000467300415f)
+#define ADCS_TELEMETRY_SUN_B_MAX 1.0010000467300415f
+#define ADCS_TELEMETRY_DIPOLE_B_AM2_MIN (-100.0f)
+#define ADCS_TELEMETRY_DIPOLE_B_AM2_MAX 100.0f
+#define ADCS_TELEMETRY_MAG_CAL_PROGRESS_PCT_MAX 100u
+#define ADCS_TELEMETRY_DIODE_CAL_PROGRESS_PCT_MAX 100u
 
 /* box_command (id 6): Host to HITL box: sun LEDs and Helmholtz field for this step. */
 /* Payload: 45 bytes. */
@@ -314,6 +349,11 @@ typedef struct {
     /* field the Helmholtz coil shall produce at the box centre, box frame, nT [min -200000, max 200000] */
     float helmholtz_B_nT[3];
 } adcs_box_command_t;
+/* Limits of the box_command fields (the codec's range checks), for clamps. */
+#define ADCS_BOX_COMMAND_LED_DUTY_MIN 0.0f
+#define ADCS_BOX_COMMAND_LED_DUTY_MAX 1.0f
+#define ADCS_BOX_COMMAND_HELMHOLTZ_B_NT_MIN (-200000.0f)
+#define ADCS_BOX_COMMAND_HELMHOLTZ_B_NT_MAX 200000.0f
 
 /* box_measurement (id 7): HITL box to host: panel magnetometers and Helmholtz currents. */
 /* Payload: 94 bytes. */
@@ -331,6 +371,11 @@ typedef struct {
     /* box status */
     uint8_t status;
 } adcs_box_measurement_t;
+/* Limits of the box_measurement fields (the codec's range checks), for clamps. */
+#define ADCS_BOX_MEASUREMENT_PANEL_MAG_NT_MIN (-2000000.0f)
+#define ADCS_BOX_MEASUREMENT_PANEL_MAG_NT_MAX 2000000.0f
+#define ADCS_BOX_MEASUREMENT_COIL_CURRENT_A_MIN (-10.0f)
+#define ADCS_BOX_MEASUREMENT_COIL_CURRENT_A_MAX 10.0f
 
 /* command (id 8): Ground or host command to the ADCS; answered by one CommandAck. */
 /* Payload: 11 bytes. */
@@ -368,6 +413,47 @@ typedef struct {
     float value;
 } adcs_command_ack_t;
 
+/* cal_report (id 10): Calibration results in force, from the ADCS link: sent with the step answer in which a calibration reaches CONVERGED, and after the ack of a CAL_REPORT command. */
+/* Payload: 66 bytes. */
+#define ADCS_CAL_REPORT_MIN_SIZE 66u
+#define ADCS_CAL_REPORT_MAX_SIZE 66u
+typedef struct {
+    /* time tag of the last step, microseconds since 1970-01-01T00:00:00Z (0 before the first step) */
+    uint64_t t_us;
+    /* magnetometer calibration state */
+    adcs_cal_state_t mag_state;
+    /* a magnetometer calibration is in force (else the readings are used raw and the fit below is the identity) */
+    bool mag_valid;
+    /* status of the last mag_cal_solve() (firmware/calibration/mag_cal.h, MAG_CAL_STATUS_*; 0 OK) */
+    uint8_t mag_status;
+    /* samples the last solve used */
+    uint16_t mag_samples;
+    /* Levenberg-Marquardt iterations of the last solve */
+    uint16_t mag_iterations;
+    /* scale factors a, b, c of the calibration in force (Springmann & Cutler 2012) */
+    float mag_scale[3];
+    /* non-orthogonality angles rho, phi, lambda of the calibration in force, rad */
+    float mag_angles_rad[3];
+    /* bias of the calibration in force, sensor axes, nT */
+    float mag_bias_nT[3];
+    /* field-magnitude residual rms of the last solve's linear initial guess, nT (0 before a solve) [min 0] */
+    float mag_rms_initial_nT;
+    /* field-magnitude residual rms at the last solve's solution, nT (0 before a solve) [min 0] */
+    float mag_rms_final_nT;
+    /* photodiode calibration state */
+    adcs_cal_state_t diode_state;
+    /* a photodiode calibration converged and is in force */
+    bool diode_applied;
+    /* photodiodes the calibration estimates [max 8] */
+    uint8_t diode_count;
+    /* photodiode measurements the calibration applied */
+    uint32_t diode_updates;
+} adcs_cal_report_t;
+/* Limits of the cal_report fields (the codec's range checks), for clamps. */
+#define ADCS_CAL_REPORT_MAG_RMS_INITIAL_NT_MIN 0.0f
+#define ADCS_CAL_REPORT_MAG_RMS_FINAL_NT_MIN 0.0f
+#define ADCS_CAL_REPORT_DIODE_COUNT_MAX 8u
+
 /* Any message, tagged with its id. */
 typedef struct {
     uint8_t id; /* ADCS_MSG_* */
@@ -381,6 +467,7 @@ typedef struct {
         adcs_box_measurement_t box_measurement;
         adcs_command_t command;
         adcs_command_ack_t command_ack;
+        adcs_cal_report_t cal_report;
     } u;
 } adcs_msg_t;
 
@@ -483,6 +570,17 @@ int adcs_command_ack_encode(const adcs_command_ack_t *m, uint8_t *buf, size_t ca
 /* Decode exactly len payload bytes into *m. ADCS_ERR_LENGTH if len is not a size this
  * message can have, a validation error for a bad field; *m is zeroed on any error. */
 int adcs_command_ack_decode(const uint8_t *buf, size_t len, adcs_command_ack_t *m);
+
+/* Encoded size of *m (depends on its count fields); 0 if a count exceeds its array. */
+size_t adcs_cal_report_size(const adcs_cal_report_t *m);
+/* ADCS_OK if every field of *m is within the schema, else the first violation. */
+int adcs_cal_report_validate(const adcs_cal_report_t *m);
+/* Validate *m and write it to buf (cap bytes); *len = bytes written.
+ * ADCS_ERR_ARG, ADCS_ERR_NOSPACE or a validation error; nothing useful in buf then. */
+int adcs_cal_report_encode(const adcs_cal_report_t *m, uint8_t *buf, size_t cap, size_t *len);
+/* Decode exactly len payload bytes into *m. ADCS_ERR_LENGTH if len is not a size this
+ * message can have, a validation error for a bad field; *m is zeroed on any error. */
+int adcs_cal_report_decode(const uint8_t *buf, size_t len, adcs_cal_report_t *m);
 
 /* Constant name of a message id ("sensor_packet"), or NULL if unknown. */
 const char *adcs_msg_name(uint8_t id);

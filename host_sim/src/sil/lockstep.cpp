@@ -101,6 +101,10 @@ StepAnswer LockstepLink::step(const adcs_sensor_packet_t &p)
                 have_act = true;
                 return true;
             }
+            if (fr.msg.id == ADCS_MSG_CAL_REPORT && fr.msg.u.cal_report.t_us == p.t_us) {
+                cal_report_ = fr.msg.u.cal_report;
+                return true;
+            }
             if (fr.msg.id == ADCS_MSG_TELEMETRY && fr.msg.u.telemetry.t_us == p.t_us) {
                 a.telemetry = fr.msg.u.telemetry;
                 have_tm = true;
@@ -125,6 +129,10 @@ adcs_command_ack_t LockstepLink::command(const adcs_command_t &cmd)
             if (fr.msg.id == ADCS_MSG_COMMAND_ACK && fr.msg.u.command_ack.cmd_seq == cmd.cmd_seq) {
                 ack = fr.msg.u.command_ack;
                 have = true;
+                return true;
+            }
+            if (fr.msg.id == ADCS_MSG_CAL_REPORT && cmd.opcode == ADCS_CMD_OPCODE_CAL_REPORT) {
+                cal_report_ = fr.msg.u.cal_report;
                 return true;
             }
             return false;

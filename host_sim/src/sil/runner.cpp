@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "adcs/frame.h"
+#include "adcs/params.h"
 #include "adcs_sim/calibrated_sensors.hpp"
 #include "adcs_sim/random.hpp"
 #include "adcs_sim/sil/fault_transport.hpp"
@@ -385,8 +386,8 @@ nlohmann::json run(const RunOptions &o)
         return f.allFinite() && f.norm() > 0.0 ? Eigen::Vector3d(f.normalized())
                                                : Eigen::Vector3d(kNaN, kNaN, kNaN);
     };
-    const Eigen::Vector3d sun_face_B = face(40u);   // ADCS_PARAM_SUN_FACE_X
-    const Eigen::Vector3d nadir_face_B = face(43u); // ADCS_PARAM_NADIR_FACE_X
+    const Eigen::Vector3d sun_face_B = face(ADCS_PARAM_SUN_FACE_X);
+    const Eigen::Vector3d nadir_face_B = face(ADCS_PARAM_NADIR_FACE_X);
     std::vector<double> point_sun, point_sun_lit, point_nadir;
     double mode_entered_s = 0.0;
 

@@ -10,6 +10,8 @@
 
 #include <toml++/toml.h>
 
+#include "adcs/params.h"
+
 namespace adcs::sim::sil
 {
 namespace
@@ -306,6 +308,35 @@ std::vector<std::string> opcode_names()
     return v;
 }
 
+std::size_t distance(const std::string &a, const std::string &b);
+
+// The parameter id of a name of common/include/adcs/params.h ("POINT_MODE");
+// std::invalid_argument with the nearest name for an unknown one.
+std::uint16_t param_id_from_name(const std::string &name)
+{
+    struct Named {
+        const char *name;
+        unsigned id;
+    };
+#define ADCS_SIM_PARAM_ENTRY(n, i) Named{n, i},
+    static const Named table[] = {ADCS_PARAM_NAMES(ADCS_SIM_PARAM_ENTRY)};
+#undef ADCS_SIM_PARAM_ENTRY
+    std::string hint;
+    std::size_t best = 4;
+    for (const Named &e : table) {
+        if (name == e.name) {
+            return static_cast<std::uint16_t>(e.id);
+        }
+        const std::size_t d = distance(name, e.name);
+        if (d < best) {
+            best = d;
+            hint = std::string(" (did you mean '") + e.name + "'?)";
+        }
+    }
+    throw std::invalid_argument("unknown parameter '" + name + "'" + hint +
+                                "; the names are in docs/control.md, \"Parameters\"");
+}
+
 std::vector<KeyDef> command_keys()
 {
     std::vector<KeyDef> k;
@@ -341,7 +372,11 @@ std::vector<KeyDef> command_keys()
                                                  : ADCS_CAL_TARGET_NONE;
         },
         {"NONE", "MAG", "DIODES"});
-    add("param_id", Kind::integer, 0, 65535, "parameter id (PARAM_SET, PARAM_GET; docs/control.md)",
+    add("param", Kind::string, 0, 0,
+        "parameter name, e.g. \"POINT_MODE\" (PARAM_SET, PARAM_GET; docs/control.md)",
+        [](C &c, const Value &v) { c.cmd.param_id = param_id_from_name(v.s); });
+    add("param_id", Kind::integer, 0, 65535,
+        "parameter id, instead of param (PARAM_SET, PARAM_GET; docs/control.md)",
         [](C &c, const Value &v) { c.cmd.param_id = static_cast<std::uint16_t>(v.i); });
     add("param_value", Kind::number, -3.4e38, 3.4e38, "parameter value (PARAM_SET)",
         [](C &c, const Value &v) { c.cmd.param_value = static_cast<float>(v.d); });
@@ -497,7 +532,11 @@ void apply_table(Scenario &s, const toml::table &t, const std::string &prefix,
                     if (it == cdefs.end()) {
                         fail(cn, file, cpath, "unknown key");
                     }
-                    it->set(s, read_value(*it, cn, file));
+                    try {
+                        it->set(s, read_value(*it, cn, file));
+                    } catch (const std::invalid_argument &e) {
+                        fail(cn, file, cpath, e.what()); // an unknown parameter name
+                    }
                     have_t = have_t || ck.str() == "t_s";
                     have_op = have_op || ck.str() == "opcode";
                 }

@@ -239,28 +239,33 @@ void MagCalLog::add(const StepRecord &r)
 nlohmann::json MagCalLog::summary(LockstepLink &link, std::uint16_t &cmd_seq,
                                   const SensorModel &sensors)
 {
-    // The firmware's calibration in force, read over the link (adcs_link.h).
-    auto get = [&](std::uint16_t id, float &out) {
-        adcs_command_t c{};
-        c.cmd_seq = cmd_seq++;
-        c.opcode = ADCS_CMD_OPCODE_PARAM_GET;
-        c.mode = ADCS_ADCS_MODE_BOOT;
-        c.cal_target = ADCS_CAL_TARGET_NONE;
-        c.param_id = id;
-        const adcs_command_ack_t a = link.command(c);
-        out = a.value;
-        return a.result == ADCS_CMD_RESULT_OK;
-    };
+    // The firmware's calibration in force: its CalReport, asked for over the
+    // link (CAL_REPORT, firmware/link/adcs_link.h).
+    adcs_command_t c{};
+    c.cmd_seq = cmd_seq++;
+    c.opcode = ADCS_CMD_OPCODE_CAL_REPORT;
+    c.mode = ADCS_ADCS_MODE_BOOT;
+    c.cal_target = ADCS_CAL_TARGET_MAG;
+    const adcs_command_ack_t a = link.command(c);
+    const bool ok = a.result == ADCS_CMD_RESULT_OK && link.last_cal_report().has_value();
     mag_cal_params_t est;
     mag_cal_params_identity(&est);
-    float valid = 0.0f, rms0 = 0.0f, rms1 = 0.0f;
-    bool ok = get(ADCS_LINK_PARAM_MAG_VALID, valid) && get(ADCS_LINK_PARAM_MAG_RMS_INITIAL, rms0) &&
-              get(ADCS_LINK_PARAM_MAG_RMS_FINAL, rms1);
-    float *fields[9] = {&est.a,          &est.b,          &est.c,
-                        &est.rho_rad,    &est.phi_rad,    &est.lambda_rad,
-                        &est.bias_nT[0], &est.bias_nT[1], &est.bias_nT[2]};
-    for (std::uint16_t i = 0; ok && i < 9; ++i) {
-        ok = get(static_cast<std::uint16_t>(ADCS_LINK_PARAM_MAG_A + i), *fields[i]);
+    float rms0 = 0.0f, rms1 = 0.0f;
+    bool valid = false;
+    if (ok) {
+        const adcs_cal_report_t &r = *link.last_cal_report();
+        valid = r.mag_valid;
+        rms0 = r.mag_rms_initial_nT;
+        rms1 = r.mag_rms_final_nT;
+        est.a = r.mag_scale[0];
+        est.b = r.mag_scale[1];
+        est.c = r.mag_scale[2];
+        est.rho_rad = r.mag_angles_rad[0];
+        est.phi_rad = r.mag_angles_rad[1];
+        est.lambda_rad = r.mag_angles_rad[2];
+        for (int i = 0; i < 3; ++i) {
+            est.bias_nT[i] = r.mag_bias_nT[i];
+        }
     }
     // |B| residual rms of the raw readings and of the corrected ones against
     // the true field magnitude (the calibration's own cost, Springmann &
@@ -282,7 +287,7 @@ nlohmann::json MagCalLog::summary(LockstepLink &link, std::uint16_t &cmd_seq,
     const double n = static_cast<double>(m_nT_.size());
     nlohmann::json j;
     j["true"] = sensors.true_mag_params();
-    const bool have = ok && valid > 0.5f;
+    const bool have = ok && valid;
     if (have) {
         j["estimated"] = {{"a", est.a},
                           {"b", est.b},

@@ -59,7 +59,7 @@ class MagCalLog
   public:
     void add(const StepRecord &r);
     // The summary's mag_cal object: the firmware's estimate read over the
-    // link (PARAM_GET of the link parameters, adcs_link.h), the true
+    // link (the CalReport of a CAL_REPORT command, adcs_link.h), the true
     // parameters when the sensor model has them, and the magnitude residual
     // rms before (raw readings) and after (readings corrected with the estimate).
     nlohmann::json summary(LockstepLink &link, std::uint16_t &cmd_seq, const SensorModel &sensors);

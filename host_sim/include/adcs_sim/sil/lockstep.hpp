@@ -5,7 +5,9 @@
 // complete answer within the timeout is retried (the same message again,
 // after a 0x00 that flushes any partial frame at the firmware); the firmware
 // answers a repeated t_us or cmd_seq from its cache without stepping again,
-// so retries never change the flight state. Answers to other steps (late
+// so retries never change the flight state. A CalReport that rides with a
+// step's answer (same t_us) or precedes the ack of a CAL_REPORT command is
+// part of that answer and kept (last_cal_report()). Answers to other steps (late
 // answers to an earlier attempt) are discarded as stale; frames that fail
 // to decode are counted as rejected. After max_retries the step fails with
 // LinkError.
@@ -13,6 +15,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -55,6 +58,8 @@ class LockstepLink
     // One command (cmd.cmd_seq should be new for each command).
     adcs_command_ack_t command(const adcs_command_t &cmd);
     const PacketCounters &counters() const { return counters_; }
+    // The last CalReport received (firmware/link/adcs_link.h), if any.
+    const std::optional<adcs_cal_report_t> &last_cal_report() const { return cal_report_; }
     const LockstepConfig &config() const { return cfg_; }
 
   private:
@@ -63,6 +68,7 @@ class LockstepLink
     LockstepConfig cfg_;
     PacketCounters counters_;
     std::uint16_t seq_ = 0;
+    std::optional<adcs_cal_report_t> cal_report_;
 };
 
 } // namespace adcs::sim::sil
