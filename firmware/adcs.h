@@ -48,7 +48,7 @@ extern "C" {
 #error "ADCS_MAX_DIODES exceeds the sensor packet's diode_current_uA[8] and its 8-bit valid mask"
 #endif
 
-/* Defaults of the on-board albedo model, parameters 90 (on) and 92 (its 1-sigma error as a
+/* Defaults of the on-board albedo model, ALBEDO_MODEL (on) and ALBEDO_ERR (its 1-sigma error as a
  * fraction of the modelled albedo): chosen on the SIL, eight seeds, TOMS and uniform
  * reflectivity (docs/estimator.md, "Earth albedo on board"). */
 #ifndef ADCS_ALBEDO_MODEL_DEFAULT
@@ -62,7 +62,7 @@ extern "C" {
 #define ADCS_TRIAD_ANCHOR_MAG 0u
 #define ADCS_TRIAD_ANCHOR_SUN 1u
 
-/* Detumbling law (parameter 10). */
+/* Detumbling law (parameter ADCS_PARAM_DETUMBLE_LAW). */
 #define ADCS_DETUMBLE_BCROSS 0u /* B-cross with the gyro, B-dot when the gyro is lost */
 #define ADCS_DETUMBLE_BDOT 1u   /* B-dot from the magnetometer alone */
 

@@ -29,8 +29,8 @@ static const adcs_param_desc_t *param_find(uint16_t id)
  * ADCS_PARAM_FLAG_IN_STATE. */
 static float param_value(const adcs_param_desc_t *d, const adcs_config_t *c, const adcs_t *self)
 {
-    const uint8_t *base = (d->flags & ADCS_PARAM_FLAG_IN_STATE) != 0u ? (const uint8_t *)self
-                                                                       : (const uint8_t *)c;
+    const uint8_t *base =
+        (d->flags & ADCS_PARAM_FLAG_IN_STATE) != 0u ? (const uint8_t *)self : (const uint8_t *)c;
     float f;
     uint8_t u;
     uint16_t w;
@@ -74,8 +74,7 @@ static void param_store(const adcs_param_desc_t *d, adcs_config_t *c, float v)
 static uint8_t param_set(adcs_t *self, const adcs_param_desc_t *d, float v)
 {
     adcs_config_t c = self->cfg;
-    if ((d->flags & ADCS_PARAM_FLAG_READ_ONLY) != 0u || !isfinite(v) || v < d->min ||
-        v > d->max) {
+    if ((d->flags & ADCS_PARAM_FLAG_READ_ONLY) != 0u || !isfinite(v) || v < d->min || v > d->max) {
         return (uint8_t)ADCS_CMD_RESULT_BAD_ARGUMENT;
     }
     if (d->type != ADCS_PARAM_TYPE_F32 && v != floorf(v)) {

@@ -187,7 +187,7 @@ EstimatorEvalResult run_estimator_eval(const EstimatorEvalConfig &c, const std::
     adcs_config_t cfg;
     adcs_config_default(&cfg);
     // The calibrated-sensor model has no Earth albedo: the on-board albedo model would
-    // subtract light that is not there (--param 90=1 turns it on for a test of that).
+    // subtract light that is not there (ADCS_PARAM_ALBEDO_MODEL = 1 turns it on, for a test).
     cfg.albedo_model = 0u;
     auto fw = std::make_unique<adcs_t>();
     if (adcs_init(fw.get(), &cfg) != ADCS_OK) {

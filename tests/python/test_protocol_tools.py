@@ -135,6 +135,48 @@ class GeneratorRules(unittest.TestCase):
         self.assertEqual(a.hash, b.hash)
         self.assertNotEqual(a.hash, c.hash)
 
+    PARAM = ('[[param]]\nid = {id}\nname = "{name}"\ntype = "f32"\nunit = "s"\nmin = 0.0\n'
+             'max = 10.0\ndefault = 1.0\nstorage = "x_s"\n')
+
+    def test_param_retired_id_reuse(self):
+        text = self.BASE.format(retired="").replace("retired_ids = []", "retired_ids = []\n"
+                                                     "retired_param_ids = [0xF000]")
+        self.assertRefused(text + self.PARAM.format(id=0xF000, name="A"), "retired")
+
+    def test_param_duplicate_id_and_name(self):
+        base = self.BASE.format(retired="") + self.PARAM.format(id=5, name="A")
+        self.assertRefused(base + self.PARAM.format(id=5, name="B"), "already used by A")
+        self.assertRefused(base + self.PARAM.format(id=6, name="A"), "used twice")
+        arr = self.PARAM.format(id=3, name="V").replace("default = 1.0", "array = 3\ndefault = [1.0, 1.0, 1.0]")
+        self.assertRefused(base + arr, "already used by A")  # 3, 4, 5: 5 is A's
+
+    def test_param_default_in_range(self):
+        text = self.BASE.format(retired="") + self.PARAM.format(id=5, name="A").replace(
+            "default = 1.0", "default = 11.0")
+        self.assertRefused(text, "outside")
+
+    def test_param_hash_covers_the_wire_contract_only(self):
+        # name, default, storage and doc do not enter the hash (docs/protocol.md,
+        # "Versioning"); range, scale and type do; both implementations agree.
+        def both(text):
+            g = self.load(text)
+            with tempfile.TemporaryDirectory() as d:
+                path = Path(d) / "s.toml"
+                path.write_text(text, encoding="utf-8")
+                r = adcs_protocol.load_schema(path)
+            self.assertEqual(g.hash, r.hash)
+            return g.hash
+        kp = 'name = "KP"\ntype = "f32"\nunit = "N m/rad"\nmin = 0.0\nmax = 1.0e-2\ndefault = 3.0e-8\n'
+        self.assertIn(kp, SCHEMA_TEXT)
+        a = both(SCHEMA_TEXT)
+        for edit in (kp.replace('name = "KP"', 'name = "SUN_KP"'), kp.replace("3.0e-8", "4.0e-8")):
+            self.assertEqual(a, both(SCHEMA_TEXT.replace(kp, edit)))
+        self.assertEqual(a, both(SCHEMA_TEXT.replace('storage = "ctrl.pd.kp_Nm_rad"',
+                                                     'storage = "ctrl.pd.kp"')))
+        for edit in (kp.replace("max = 1.0e-2", "max = 2.0e-2"), kp.replace('unit = "N m/rad"',
+                                                                            'unit = "N m/deg"')):
+            self.assertNotEqual(a, both(SCHEMA_TEXT.replace(kp, edit)))
+
     def test_generated_files_are_current(self):
         r = subprocess.run([sys.executable, str(ROOT / "tools/gen_messages.py"), "--check"],
                            capture_output=True, text=True)

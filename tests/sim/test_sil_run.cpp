@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "adcs/params.h"
 #include "adcs_sim/sil/runner.hpp"
 #include "adcs_sim/sil/scenario.hpp"
 #include "env_test_support.hpp"
@@ -147,8 +148,10 @@ void test_summary_fields(void **)
     for (const char *k : {"sent", "received", "rejected", "retries"}) {
         assert_true(f["packets"][k].is_number_integer());
     }
-    assert_int_equal(f["packets"]["sent"].get<int>(), 6 + 401 + 12); // faces, steps, cal
-    assert_int_equal(f["packets"]["received"].get<int>(), 6 + 2 * 401 + 12);
+    // Sent: six face PARAM_GETs, the steps, one CAL_REPORT; received: their acks, two
+    // frames per step (no calibration converges in 400 s), the CAL_REPORT's report and ack.
+    assert_int_equal(f["packets"]["sent"].get<int>(), 6 + 401 + 1);
+    assert_int_equal(f["packets"]["received"].get<int>(), 6 + 2 * 401 + 2);
     // The true magnetometer parameters of the scenario are reported.
     assert_true(std::fabs(f["mag_cal"]["true"]["a"].get<double>() - 1.04) < 1e-12);
     // The raw magnetometer is off by the COTS errors: kilo-nanotesla residual.
@@ -251,6 +254,25 @@ void test_scenario_errors(void **)
         f << "seed = 1\n[orbit\n";
     }
     assert_true(has(error_of("build/test-sil/bad4.toml", {}), "bad4.toml:2:"));
+    {
+        std::ofstream f("build/test-sil/bad5.toml");
+        f << "seed = 1\n[[commands]]\nt_s = 0.0\nopcode = \"PARAM_GET\"\nparam = \"POINT_MOD\"\n";
+    }
+    assert_true(has(error_of("build/test-sil/bad5.toml", {}),
+                    "bad5.toml:5:9: key 'commands[].param': unknown parameter 'POINT_MOD' (did you "
+                    "mean 'POINT_MODE'?)"));
+    {
+        // Parameters by name; a number is still accepted.
+        std::ofstream f("build/test-sil/names.toml");
+        f << "[[commands]]\nt_s = 0.0\nopcode = \"PARAM_SET\"\nparam = \"SUN_FACE_Y\"\n"
+             "param_value = 1.0\n[[commands]]\nt_s = 0.0\nopcode = \"PARAM_GET\"\nparam_id = 92\n";
+    }
+    {
+        const Scenario n = load_scenario("build/test-sil/names.toml", {});
+        assert_int_equal(n.commands.size(), 2);
+        assert_int_equal(n.commands[0].cmd.param_id, ADCS_PARAM_SUN_FACE_Y);
+        assert_int_equal(n.commands[1].cmd.param_id, ADCS_PARAM_ALBEDO_ERR);
+    }
     assert_true(has(error_of(kScenario, {"orbit.altitude_km=50"}),
                     "--set orbit.altitude_km=50: key 'orbit.altitude_km': 50 is out of range"));
     assert_true(

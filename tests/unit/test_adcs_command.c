@@ -281,9 +281,12 @@ static void test_read_only_estimate(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_null_and_opcode),    cmocka_unit_test(test_params),
-        cmocka_unit_test(test_set_mode),           cmocka_unit_test(test_calibration_commands),
-        cmocka_unit_test(test_read_only_estimate), cmocka_unit_test(test_albedo_params),
+        cmocka_unit_test(test_null_and_opcode),
+        cmocka_unit_test(test_params),
+        cmocka_unit_test(test_set_mode),
+        cmocka_unit_test(test_calibration_commands),
+        cmocka_unit_test(test_read_only_estimate),
+        cmocka_unit_test(test_albedo_params),
         cmocka_unit_test(test_table_matches_schema),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

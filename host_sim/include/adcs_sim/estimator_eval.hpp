@@ -109,7 +109,7 @@ struct ClosedLoopResult {
     PointingStats sun, nadir;        // per pointing mode
     double saturated_fraction = 0.0; // [-] steps with ACTUATOR_SATURATED
     int coil_on_samples = 0;         // magnetometer samples taken with the coils on
-    // The firmware's residual-dipole estimate at the end (PARAM_GET 87-89; 0 if none).
+    // The firmware's residual-dipole estimate at the end (ADCS_PARAM_RESIDUAL_DIPOLE_EST_X..Z).
     Eigen::Vector3d residual_dipole_est_Am2 = Eigen::Vector3d::Zero(); // [A m^2]
 };
 
