@@ -122,7 +122,10 @@ adcs_command_ack_t LockstepLink::command(const adcs_command_t &cmd)
     m.id = static_cast<std::uint8_t>(ADCS_MSG_COMMAND);
     m.u.command = cmd;
     adcs_command_ack_t ack{};
-    bool have = false;
+    bool have = false, have_report = false;
+    // A CAL_REPORT answered OK is complete with its CalReport too (sent before
+    // the ack; a lost one comes again with the retransmitted ack).
+    const bool wants_report = cmd.opcode == ADCS_CMD_OPCODE_CAL_REPORT;
     exchange(
         t_, cfg_, counters_, [&](bool retry) { return encode(m, retry); },
         [&](const adcs_frame_t &fr) {
@@ -131,13 +134,15 @@ adcs_command_ack_t LockstepLink::command(const adcs_command_t &cmd)
                 have = true;
                 return true;
             }
-            if (fr.msg.id == ADCS_MSG_CAL_REPORT && cmd.opcode == ADCS_CMD_OPCODE_CAL_REPORT) {
+            if (fr.msg.id == ADCS_MSG_CAL_REPORT && wants_report) {
                 cal_report_ = fr.msg.u.cal_report;
+                have_report = true;
                 return true;
             }
             return false;
         },
-        [&] { return have; }, "command " + std::to_string(cmd.cmd_seq));
+        [&] { return have && (!wants_report || have_report || ack.result != ADCS_CMD_RESULT_OK); },
+        "command " + std::to_string(cmd.cmd_seq));
     return ack;
 }
 

@@ -7,10 +7,10 @@
 // answers a repeated t_us or cmd_seq from its cache without stepping again,
 // so retries never change the flight state. A CalReport that rides with a
 // step's answer (same t_us) or precedes the ack of a CAL_REPORT command is
-// part of that answer and kept (last_cal_report()). Answers to other steps (late
-// answers to an earlier attempt) are discarded as stale; frames that fail
-// to decode are counted as rejected. After max_retries the step fails with
-// LinkError.
+// part of that answer and kept (last_cal_report()); a CAL_REPORT command waits
+// for both. Answers to other steps (late answers to an earlier attempt) are
+// discarded as stale; frames that fail to decode are counted as rejected.
+// After max_retries the step fails with LinkError.
 #pragma once
 
 #include <chrono>
