@@ -99,6 +99,34 @@ void test_faults_retried_state_unchanged(void **)
     }
 }
 
+// A CAL_REPORT command over a lossy link: the lockstep reader waits for both
+// the CalReport and the ack, so the report arrives even when one copy is lost.
+void test_cal_report_over_lossy_link(void **)
+{
+    LockstepConfig cfg;
+    cfg.timeout = std::chrono::milliseconds(30);
+    cfg.max_retries = 40;
+    FaultConfig fc;
+    fc.drop_probability = 0.3;
+    fc.seed = 11;
+    FaultyTransport t(make_transport("inproc", TransportOptions{}), fc);
+    LockstepLink link(t, cfg);
+    (void)link.step(packet(0));
+    for (std::uint16_t seq = 1; seq <= 8; ++seq) {
+        adcs_command_t c{};
+        c.cmd_seq = seq;
+        c.opcode = ADCS_CMD_OPCODE_CAL_REPORT;
+        c.mode = ADCS_ADCS_MODE_BOOT;
+        c.cal_target = ADCS_CAL_TARGET_MAG;
+        const adcs_command_ack_t a = link.command(c);
+        assert_int_equal(a.result, ADCS_CMD_RESULT_OK);
+        assert_true(link.last_cal_report().has_value());
+        assert_int_equal(link.last_cal_report()->t_us, packet(0).t_us);
+        assert_true(link.last_cal_report()->mag_scale[0] == 1.0f); // identity, not calibrated
+    }
+    assert_true(t.counters().dropped > 0);
+}
+
 // Garbage on the stream between frames costs one rejected frame and nothing else.
 class GarbageTransport : public Transport
 {
@@ -250,6 +278,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_every_transport_same_answers),
         cmocka_unit_test(test_faults_retried_state_unchanged),
+        cmocka_unit_test(test_cal_report_over_lossy_link),
         cmocka_unit_test(test_resync_after_garbage),
         cmocka_unit_test(test_dead_link_fails_after_retries),
         cmocka_unit_test(test_dead_firmware_reported),
