@@ -425,7 +425,7 @@ void loop_result(const MetricsObserver &m, sil::DirectPort &port, ClosedLoopResu
     for (int i = 0; i < 3; ++i) {
         adcs_command_t cmd{};
         cmd.opcode = ADCS_CMD_OPCODE_PARAM_GET;
-        cmd.param_id = static_cast<std::uint16_t>(87 + i);
+        cmd.param_id = static_cast<std::uint16_t>(ADCS_PARAM_RESIDUAL_DIPOLE_EST_X + i);
         const adcs_command_ack_t ack = port.command(cmd);
         if (ack.result == ADCS_CMD_RESULT_OK) {
             loop.residual_dipole_est_Am2[i] = static_cast<double>(ack.value);
@@ -447,7 +447,7 @@ EstimatorEvalResult run_estimator_eval(const EstimatorEvalConfig &c, const std::
     adcs_config_t cfg;
     adcs_config_default(&cfg);
     // The calibrated-sensor model has no Earth albedo: the on-board albedo model would
-    // subtract light that is not there (--param 90=1 turns it on for a test of that).
+    // subtract light that is not there (ADCS_PARAM_ALBEDO_MODEL = 1 turns it on, for a test).
     cfg.albedo_model = 0u;
     sil::DirectPort port(cfg, c.dt_s);
     apply_params(port, c.params);
