@@ -30,6 +30,7 @@
 #include "control/dipole_est.h"
 #include "control/point_pd.h"
 #include "estimation/mekf.h"
+#include "estimation/orbit_normal.h"
 #include "estimation/sun_sensor.h"
 #include "mode/mode_manager.h"
 #include "models/albedo.h"
@@ -167,12 +168,7 @@ typedef struct {
     dipole_est_t dipole_est;     /* residual-dipole estimator (coils-off modes) */
     float m_res_est_Am2[3];      /* [A m^2] its solution, taken on entering a pointing mode */
     uint8_t m_res_est_valid;     /* 1 once m_res_est_Am2 holds a solution */
-    float r_prev_N_m[3];         /* [m] previous inertial position (orbit normal) */
-    float h_N[3];                /* [-] filtered orbit normal, unit (zero until known) */
-    float since_r_prev_s;        /* [s] time since r_prev_N_m */
-    uint8_t have_r_prev;         /* 1 once r_prev_N_m holds a position */
-    uint8_t have_h;              /* 1 once h_N is valid */
-    float r_norm_m;              /* [m] last |r| (mean motion for the gain and the LVLH rate) */
+    orbit_normal_t orbit;        /* on-board orbit normal (estimation/orbit_normal.h) */
     mag_cal_t mag_cal;           /* magnetometer calibration samples (calibration/mag_cal.h) */
     mag_cal_params_t mag_params; /* magnetometer calibration applied to every reading */
     mag_cal_report_t mag_report; /* report of the last mag_cal_solve() */
