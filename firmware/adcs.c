@@ -427,7 +427,6 @@ static void sense_gyro(adcs_t *self, step_t *s)
 static void sense_mag(adcs_t *self, step_t *s)
 {
     const adcs_sensor_packet_t *p = s->p;
-    int i;
     s->mag_ok = (p->valid & ADCS_SENSOR_VALID_MAG) != 0u;
     memcpy(s->mag_B_nT, p->mag_B_nT, sizeof s->mag_B_nT);
     if (s->mag_ok && !att_all_finite(p->mag_B_nT, 3)) {
@@ -441,6 +440,7 @@ static void sense_mag(adcs_t *self, step_t *s)
     if (s->mag_ok && p->coil_on) {
         if (self->cfg.ctrl.coil_coupling_enabled != 0u) {
             float c_m[3];
+            int i;
             att_mat3_vec(self->cfg.ctrl.coil_coupling_nT_per_Am2, self->dipole_B_Am2, c_m);
             for (i = 0; i < 3; i++) {
                 s->mag_B_nT[i] -= c_m[i];

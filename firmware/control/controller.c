@@ -205,9 +205,9 @@ static int pointing_command(adcs_t *self, const adcs_stage_in_t *ci, float duty,
 static void actuator_fill(adcs_t *self, int active, const float m[3], adcs_actuator_command_t *act)
 {
     const adcs_control_config_t *c = &self->cfg.ctrl;
-    int i;
     memset(act, 0, sizeof *act);
     if (active && att_all_finite(m, 3) && (m[0] != 0.0f || m[1] != 0.0f || m[2] != 0.0f)) {
+        int i;
         act->mode = ADCS_COIL_MODE_DIPOLE;
         for (i = 0; i < 3; i++) {
             act->dipole_B_Am2[i] = m[i];
