@@ -11,15 +11,14 @@
 #include "calibration/cal_run.h"
 #include "control/controller.h"
 #include "control/dipole_est.h"
-#include "estimation/att_math.h"
+#include "math/att_math.h"
 #include "estimation/orbit_normal.h"
 #include "estimation/triad.h"
 #include "mode/mode_entry.h"
 #include "models/models.h"
+#include "math/constants.h"
 
-#define ADCS_DEG 0.01745329252f
-#define ADCS_AU_M (1.495978707e11f) /* [m] astronomical unit, IAU 2012 Resolution B2 */
-#define ADCS_TRIAD_ALBEDO_PASSES 4  /* albedo-corrected TRIAD passes at initialisation */
+#define ADCS_TRIAD_ALBEDO_PASSES 4 /* albedo-corrected TRIAD passes at initialisation */
 
 static void control_config_default(adcs_control_config_t *c)
 {
@@ -31,7 +30,7 @@ static void control_config_default(adcs_control_config_t *c)
     c->inertia_B_kg_m2[2] = 0.003333f;
     /* ISS-like orbit, 51.6 deg: the mean inclination on the geomagnetic equator
      * (the dipole's 9.4 deg tilt makes it swing between about 42 and 61 deg). */
-    c->xi_m_rad = 51.6f * ADCS_DEG;
+    c->xi_m_rad = 51.6f * ADCS_RAD_PER_DEG;
     c->detumble_gain_Nms = 0.0f;
     c->detumble_law = ADCS_DETUMBLE_BCROSS;
     c->bdot_tau_s = 2.0f;
@@ -63,7 +62,7 @@ static void control_config_default(adcs_control_config_t *c)
     c->nadir_kp_Nm_rad = 5.0e-9f;
     c->nadir_kd_Nms_rad = 1.6e-5f;
     c->nadir_ki_Nm_rad_s = 0.0f;
-    c->pd.integ_zone_rad = 10.0f * ADCS_DEG;
+    c->pd.integ_zone_rad = 10.0f * ADCS_RAD_PER_DEG;
     c->pd.integ_max_rad_s = 1000.0f;
     for (i = 0; i < 3; i++) {
         c->pd.m_max_Am2[i] = c->m_max_Am2[i];
@@ -75,8 +74,8 @@ static void control_config_default(adcs_control_config_t *c)
     c->coil_coupling_enabled = 0u;
     c->nonfinite_safe_steps = 10u;
     c->gg_feedforward = 1u;
-    c->point_damp_exit_rad_s = 0.05f * ADCS_DEG;
-    c->point_damp_enter_rad_s = 0.3f * ADCS_DEG;
+    c->point_damp_exit_rad_s = 0.05f * ADCS_RAD_PER_DEG;
+    c->point_damp_enter_rad_s = 0.3f * ADCS_RAD_PER_DEG;
     c->residual_dipole_estimate = 1u;
 }
 
@@ -131,8 +130,8 @@ void adcs_config_default(adcs_config_t *cfg)
     /* The on-board IGRF reproduces IGRF to 0.03 nT (docs/onboard-models.md);
      * this term stands for IGRF against the real field (crustal and external
      * fields): an assumed 0.5 deg. */
-    cfg->mag_model_sigma_rad = 0.5f * 0.01745329252f;
-    cfg->triad_min_sep_rad = 10.0f * 0.01745329252f;
+    cfg->mag_model_sigma_rad = 0.5f * ADCS_RAD_PER_DEG;
+    cfg->triad_min_sep_rad = 10.0f * ADCS_RAD_PER_DEG;
     cfg->triad_anchor = ADCS_TRIAD_ANCHOR_MAG;
     cfg->mag_loss_steps = 50u;
     cfg->gyro_loss_steps = 50u;
@@ -339,7 +338,8 @@ static int triad_start(adcs_t *self, const adcs_sensor_packet_t *p, const adcs_m
     }
     saved = self->mekf;
     if (triad_init(self, mag_B, mdl->b_N_nT, mag_sigma, sun->sun_B, mdl->sun_N,
-                   fmaxf(sun->sigma_rad, provisional ? 5.0f * ADCS_DEG : 0.0f)) != ADCS_OK) {
+                   fmaxf(sun->sigma_rad, provisional ? 5.0f * ADCS_RAD_PER_DEG : 0.0f)) !=
+        ADCS_OK) {
         self->mekf = saved;
         return 0;
     }

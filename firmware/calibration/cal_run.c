@@ -5,10 +5,9 @@
 
 #include "adcs/status.h"
 
-#include "../estimation/att_math.h"
+#include "../math/att_math.h"
 #include "../mode/mode_entry.h"
-
-#define ADCS_AU_M (1.495978707e11f) /* [m] astronomical unit, IAU 2012 Resolution B2 */
+#include "../math/constants.h"
 
 /* MAG_CAL: store every mag_decimation-th clean reading with the on-board IGRF magnitude
  * as reference; solve when mag_samples are in (or at the timeout); adopt only a converged

@@ -28,27 +28,27 @@
 #include <math.h>
 #include <string.h>
 
-#include "../estimation/att_math.h"
+#include "../math/att_math.h"
 #include "adcs/status.h"
+#include "../math/constants.h"
 
-#define DC_DEG (0.01745329252f)
 #define DC_LIMB_COS (0.34f) /* -cos(110 deg): a face 110 deg from nadir still sees the limb */
 
 void diode_cal_config_default(diode_cal_config_t *cfg)
 {
-    cfg->sigma_mag_rad = 1.0f * DC_DEG;
+    cfg->sigma_mag_rad = 1.0f * ADCS_RAD_PER_DEG;
     cfg->noise_rel = 0.01f;
     cfg->noise_floor = 1e-3f;
     cfg->p0_scale_rel = 0.10f;
-    cfg->p0_normal_rad = 3.0f * DC_DEG;
+    cfg->p0_normal_rad = 3.0f * ADCS_RAD_PER_DEG;
     cfg->q_scale_rel_sqrt_s = 0.0f;
     cfg->q_normal_rad_sqrt_s = 0.0f;
     cfg->lit_min = 0.1f;
     cfg->gate_chi2 = 16.0f;
     cfg->conv_scale_rel = 0.003f;
-    cfg->conv_normal_rad = 0.15f * DC_DEG;
+    cfg->conv_normal_rad = 0.15f * ADCS_RAD_PER_DEG;
     cfg->albedo_rel = 0.3f;
-    cfg->p0_att_rad = 5.0f * DC_DEG;
+    cfg->p0_att_rad = 5.0f * ADCS_RAD_PER_DEG;
     cfg->albedo_gate_rel = 0.2f;
     cfg->albedo_model = 0u;
     cfg->albedo_model_err_rel = 1.0f;

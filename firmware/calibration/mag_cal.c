@@ -14,8 +14,8 @@
 #include <string.h>
 
 #include "adcs/status.h"
-#include "../estimation/att_math.h"
-#include "cal_linalg.h"
+#include "../math/att_math.h"
+#include "../math/linalg.h"
 
 void mag_cal_params_identity(mag_cal_params_t *p)
 {

@@ -4,12 +4,13 @@
 #include <math.h>
 #include <stddef.h>
 
-#include "../estimation/att_math.h"
+#include "../math/att_math.h"
 #include "mtq.h"
+#include "../math/constants.h"
 
 float bcross_mean_motion(float r_m)
 {
-    const float gm_m3_s2 = 3.986004415e14f;
+    const float gm_m3_s2 = ADCS_GM_EARTH_M3_S2;
     return sqrtf(gm_m3_s2 / (r_m * r_m * r_m));
 }
 

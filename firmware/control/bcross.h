@@ -20,7 +20,8 @@
 extern "C" {
 #endif
 
-/* Mean motion [rad/s] of a circular orbit of radius r_m [m] (GM of EGM/EIGEN: 3.986004415e14). */
+/* Mean motion [rad/s] of a circular orbit of radius r_m [m] (GM: ADCS_GM_EARTH_M3_S2,
+ * math/constants.h). */
 float bcross_mean_motion(float r_m);
 
 /* k* = 2 n (1 + sin xi_m) J_min [N m s] (Avanzini & Giulietti 2012, sec. IV). */

@@ -4,7 +4,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "../estimation/att_math.h"
+#include "../math/att_math.h"
 #include "adcs/status.h"
 #include "mtq.h"
 

@@ -6,12 +6,13 @@
 
 #include "adcs/status.h"
 
-#include "../estimation/att_math.h"
+#include "../math/att_math.h"
 #include "bcross.h"
 #include "dipole_est.h"
 #include "mtq.h"
 #include "nadir_point.h"
 #include "sun_point.h"
+#include "../math/constants.h"
 
 /* Detumbling gain: the configured k, else Avanzini & Giulietti's k* for the
  * current orbit radius (a 450 km circular orbit until a position is known). */
@@ -47,7 +48,7 @@ static int gg_torque(const adcs_t *self, const float r_N_m[3], float tau_Nm[3])
     }
     att_cross3(u, jr, g);
     for (i = 0; i < 3; i++) {
-        tau_Nm[i] = 3.0f * (3.986004415e14f / (r * r * r)) * g[i];
+        tau_Nm[i] = 3.0f * (ADCS_GM_EARTH_M3_S2 / (r * r * r)) * g[i];
     }
     return 0;
 }

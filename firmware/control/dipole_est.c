@@ -4,7 +4,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "../estimation/att_math.h"
+#include "../math/att_math.h"
 
 void dipole_est_reset(dipole_est_t *self, float window_s)
 {

@@ -4,7 +4,7 @@
 #include <math.h>
 #include <stddef.h>
 
-#include "../estimation/att_math.h"
+#include "../math/att_math.h"
 
 int mtq_saturate(const float m_Am2[3], const float m_max_Am2[3], float out_Am2[3])
 {

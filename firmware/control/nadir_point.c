@@ -4,8 +4,9 @@
 #include <math.h>
 #include <stddef.h>
 
-#include "../estimation/att_math.h"
+#include "../math/att_math.h"
 #include "adcs/status.h"
+#include "../math/constants.h"
 
 /* Orthonormal triad (u1, u2, u3) from a primary and a secondary direction: u1 = a/|a|,
  * u2 = unit(a x b), u3 = u1 x u2. Returns -1 when degenerate. */
@@ -134,7 +135,7 @@ float nadir_gg_stiffness(const float r_N_m[3], const float nadir_face_B[3],
             jt = fmaxf(jt, J_B_kg_m2[i]);
         }
     }
-    return 3.0f * (3.986004415e14f / (r * r * r)) * (jt - J_B_kg_m2[kmin]);
+    return 3.0f * (ADCS_GM_EARTH_M3_S2 / (r * r * r)) * (jt - J_B_kg_m2[kmin]);
 }
 
 int nadir_point_step(point_pd_t *pd, const float q_BN[4], const float omega_BN_B_rad_s[3],

@@ -4,7 +4,7 @@
 #include <math.h>
 #include <stddef.h>
 
-#include "../estimation/att_math.h"
+#include "../math/att_math.h"
 #include "adcs/status.h"
 
 int sun_point_error(const float face_B[3], const float sun_B[3], float err_B_rad[3])

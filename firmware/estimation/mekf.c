@@ -10,23 +10,23 @@
 
 #include "adcs/messages.h"
 #include "adcs/status.h"
-#include "att_math.h"
+#include "../math/att_math.h"
+#include "../math/constants.h"
 
 /* BMX160 data sheet (BST-BMX160-DS000-11, rev. 1.2, 2019), gyroscope output
  * noise density 0.007 deg/s/sqrt(Hz) = 1.22e-4 rad/sqrt(s). The data sheet gives
  * no bias instability; 3e-6 rad/s^1.5 is an assumed MEMS-class rate random walk
  * (docs/estimator.md, "Tuning"). */
-#define MEKF_DEG (0.01745329252f)
 
 void mekf_config_default(mekf_config_t *cfg)
 {
-    cfg->gyro_arw_rad_sqrt_s = 0.007f * MEKF_DEG;
+    cfg->gyro_arw_rad_sqrt_s = 0.007f * ADCS_RAD_PER_DEG;
     cfg->gyro_rrw_rad_s_sqrt_s = 3.0e-6f;
-    cfg->p0_att_rad = 30.0f * MEKF_DEG;
-    cfg->p0_bias_rad_s = 0.5f * MEKF_DEG;
-    cfg->max_att_sigma_rad = 60.0f * MEKF_DEG;
-    cfg->max_bias_sigma_rad_s = 5.0f * MEKF_DEG;
-    cfg->max_bias_rad_s = 10.0f * MEKF_DEG;
+    cfg->p0_att_rad = 30.0f * ADCS_RAD_PER_DEG;
+    cfg->p0_bias_rad_s = 0.5f * ADCS_RAD_PER_DEG;
+    cfg->max_att_sigma_rad = 60.0f * ADCS_RAD_PER_DEG;
+    cfg->max_bias_sigma_rad_s = 5.0f * ADCS_RAD_PER_DEG;
+    cfg->max_bias_rad_s = 10.0f * ADCS_RAD_PER_DEG;
     /* chi-square, 2 dof, P = 0.9999: -2 ln(1e-4) = 18.42 */
     cfg->gate_chi2 = 18.42f;
     cfg->max_consecutive_gated = 50u;

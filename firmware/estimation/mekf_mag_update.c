@@ -26,7 +26,7 @@
 
 #include "adcs/messages.h"
 #include "adcs/status.h"
-#include "att_math.h"
+#include "../math/att_math.h"
 #include "mekf.h"
 
 int mekf_vector_model(const float q_BN[4], const float ref_N[3], float pred_B[3], float t1[3],

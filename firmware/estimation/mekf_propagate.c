@@ -17,7 +17,7 @@
 
 #include "adcs/messages.h"
 #include "adcs/status.h"
-#include "att_math.h"
+#include "../math/att_math.h"
 #include "mekf.h"
 
 void mekf_transition(const float omega_B_rad_s[3], float dt_s, float sigma_v, float sigma_u,

@@ -4,7 +4,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "att_math.h"
+#include "../math/att_math.h"
 
 /* Blend a new normal h into the filtered one (first order, time constant tau_s). */
 static void blend(orbit_normal_t *self, const float h[3], float tau_s)

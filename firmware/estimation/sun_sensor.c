@@ -5,7 +5,8 @@
 #include <string.h>
 
 #include "adcs/status.h"
-#include "att_math.h"
+#include "../math/att_math.h"
+#include "../math/constants.h"
 
 void sun_sensor_config_default(sun_sensor_config_t *cfg)
 {
@@ -23,7 +24,7 @@ void sun_sensor_config_default(sun_sensor_config_t *cfg)
     cfg->max_condition = 100.0f;
     cfg->max_residual = 0.05f;
     cfg->noise_rel = 0.01f;
-    cfg->sigma_floor_rad = 0.5f * 0.01745329252f;
+    cfg->sigma_floor_rad = 0.5f * ADCS_RAD_PER_DEG;
 }
 
 int sun_sensor_init(sun_sensor_t *s, const sun_sensor_config_t *cfg)

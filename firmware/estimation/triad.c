@@ -5,7 +5,7 @@
 #include <stddef.h>
 
 #include "adcs/status.h"
-#include "att_math.h"
+#include "../math/att_math.h"
 
 /* Orthonormal triad [t1 t2 t3] (as columns of m) from u (anchor) and v. */
 static int triad_frame(const float u[3], const float v[3], float min_sin, float m[9])

@@ -7,7 +7,7 @@
 #include "adcs/status.h"
 
 #include "../control/controller.h"
-#include "../estimation/att_math.h"
+#include "../math/att_math.h"
 
 /* Faults that send the ADCS to SAFE (docs/control.md, "SAFE"): sensor loss, persistent
  * NaN/Inf, and estimator divergence in the modes that use the attitude estimate

@@ -5,18 +5,17 @@
 #include <string.h>
 
 #include "adcs/status.h"
-
-#define MODE_DEG 0.01745329252f
+#include "../math/constants.h"
 
 void mode_config_default(mode_config_t *cfg)
 {
     memset(cfg, 0, sizeof *cfg);
-    cfg->detumble_enter_rad_s = 3.0f * MODE_DEG;
-    cfg->detumble_exit_rad_s = 0.5f * MODE_DEG;
+    cfg->detumble_enter_rad_s = 3.0f * ADCS_RAD_PER_DEG;
+    cfg->detumble_exit_rad_s = 0.5f * ADCS_RAD_PER_DEG;
     cfg->detumble_dwell_s = 60.0f;
     cfg->retumble_dwell_s = 30.0f;
-    cfg->point_enter_sigma_rad = 3.0f * MODE_DEG;
-    cfg->point_exit_sigma_rad = 10.0f * MODE_DEG;
+    cfg->point_enter_sigma_rad = 3.0f * ADCS_RAD_PER_DEG;
+    cfg->point_exit_sigma_rad = 10.0f * ADCS_RAD_PER_DEG;
     cfg->point_dwell_s = 60.0f;
     cfg->safe_exit_dwell_s = 60.0f;
     cfg->point_mode = (uint8_t)ADCS_ADCS_MODE_SUN_POINT;

@@ -19,8 +19,7 @@
 #include <string.h>
 
 #include "adcs/status.h"
-
-#define ALB_PI 3.14159265358979f
+#include "../math/constants.h"
 
 /* Gauss-Legendre nodes and weights on [-1, 1] for n = 1..8, n after n (order n starts at
  * n (n - 1) / 2); Abramowitz & Stegun 1964, Table 25.4 (values to 9 digits, as
@@ -164,7 +163,7 @@ int adcs_albedo_vectors(const adcs_albedo_config_t *cfg, const float r_m[3], con
      * = (R / r) (r x - R) dv dphi, smooth and zero at the horizon. */
     vmin = 1.0f / sqrtf((r - R) * (r + R));
     vmax = 1.0f / (r - R);
-    k0 = cfg->rho / ALB_PI * (R / r) * 0.5f * (vmax - vmin);
+    k0 = cfg->rho / ADCS_PI_F * (R / r) * 0.5f * (vmax - vmin);
     r0 = (int)cfg->rings * ((int)cfg->rings - 1) / 2;
     s0 = (int)cfg->sectors * ((int)cfg->sectors - 1) / 2;
     for (ir = 0; ir < (int)cfg->rings; ir++) {
@@ -182,7 +181,7 @@ int adcs_albedo_vectors(const adcs_albedo_config_t *cfg, const float r_m[3], con
             if (!(a > 0.0f)) {
                 continue; /* the whole ring is dark */
             }
-            phit = ALB_PI;
+            phit = ADCS_PI_F;
         } else {
             phit = acosf(-a / b);
         }

@@ -10,9 +10,8 @@
 #include <stddef.h>
 
 #include "adcs/status.h"
+#include "../math/constants.h"
 
-#define FR_PI 3.14159265358979f
-#define FR_TWO_PI 6.28318530717959f
 #define FR_ARCSEC 4.84813681109536e-6f /* [rad] */
 #define FR_US_PER_DAY 86400000000ll
 /* 2 pi / 2^64 [rad per 2^-64 turn] and its inverse */
@@ -84,7 +83,7 @@ float adcs_era_rad(uint64_t t_us)
 {
     /* rounded to the top 24 bits (exact in float32): resolution 2^-24 turn = 0.08" */
     const uint64_t q24 = ((adcs_era_q64(t_us) + (1ull << 39)) >> 40) & 0xFFFFFFu;
-    return (float)q24 * (FR_TWO_PI / 16777216.0f);
+    return (float)q24 * (ADCS_TWO_PI_F / 16777216.0f);
 }
 
 /* cos and sin of an angle held in 2^-64 turn, reduced to |a| <= pi/4 before the float
@@ -234,9 +233,9 @@ void adcs_nutation(float t_cy, float *dpsi_rad, float *deps_rad)
     arg[4] = frac_turn(0.3473459861f - 5.3726007277f * t);    /* Omega, Moon's node */
     for (i = 0; i < sizeof nut_terms / sizeof nut_terms[0]; i++) {
         const nut_term_t *n = &nut_terms[i];
-        const float a = FR_TWO_PI * ((float)n->k[0] * arg[0] + (float)n->k[1] * arg[1] +
-                                     (float)n->k[2] * arg[2] + (float)n->k[3] * arg[3] +
-                                     (float)n->k[4] * arg[4]);
+        const float a = ADCS_TWO_PI_F * ((float)n->k[0] * arg[0] + (float)n->k[1] * arg[1] +
+                                         (float)n->k[2] * arg[2] + (float)n->k[3] * arg[3] +
+                                         (float)n->k[4] * arg[4]);
         const float s = sinf(a), c = cosf(a);
         dpsi += (n->ps + n->pst * t) * s + n->pc * c;
         deps += (n->ec + n->ect * t) * c + n->es * s;

@@ -14,11 +14,12 @@
 #include "igrf.h"
 #include "igrf_coeffs.h"
 #include "sun.h"
+#include "../math/constants.h"
 
 /* Shadow cylinder radius [m]: the WGS84 equatorial radius. Where the shadow boundary
  * crosses the polar regions the cylinder is up to 21 km too wide; the cylinder also has
  * no penumbra (about 8 s of a LEO eclipse entry or exit). */
-#define MODELS_SHADOW_R_M 6378137.0f
+#define MODELS_SHADOW_R_M ADCS_EARTH_RADIUS_EQ_M
 
 int adcs_models_eval(uint64_t t_us, const float r_E_m[3], adcs_models_out_t *out)
 {

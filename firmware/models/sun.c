@@ -16,8 +16,6 @@
 
 #include "adcs/status.h"
 
-#define SUN_DEG 0.0174532925199433f /* [rad] */
-
 /* a + (1 - d) n [deg] for n = day + frac, day up to ~2e4: the whole-day part is taken as
  * (day mod 360) - d day, so float32 never holds an angle above ~700 deg (resolution 6e-5
  * deg instead of 1e-3 deg for 0.9856 n), and d is passed as its own literal so its float
@@ -43,9 +41,9 @@ int adcs_sun_N(const adcs_tt_t *tt, float s_N_m[3])
     frac = tt->sec_of_day / 86400.0f;
     l_deg = sun_angle_deg(280.460f, 0.0143526f, tt->day, frac); /* 1 - 0.9856474 */
     g_deg = sun_angle_deg(357.528f, 0.0143997f, tt->day, frac); /* 1 - 0.9856003 */
-    g = g_deg * SUN_DEG;
-    lam = (l_deg + 1.915f * sinf(g) + 0.020f * sinf(2.0f * g)) * SUN_DEG;
-    eps = (23.439f - 0.0000004f * ((float)tt->day + frac)) * SUN_DEG;
+    g = g_deg * ADCS_RAD_PER_DEG;
+    lam = (l_deg + 1.915f * sinf(g) + 0.020f * sinf(2.0f * g)) * ADCS_RAD_PER_DEG;
+    eps = (23.439f - 0.0000004f * ((float)tt->day + frac)) * ADCS_RAD_PER_DEG;
     r_au = 1.00014f - 0.01671f * cosf(g) - 0.00014f * cosf(2.0f * g);
     s_date[0] = r_au * ADCS_AU_M * cosf(lam);
     s_date[1] = r_au * ADCS_AU_M * cosf(eps) * sinf(lam);

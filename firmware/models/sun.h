@@ -7,14 +7,14 @@
 #ifndef ADCS_MODELS_SUN_H
 #define ADCS_MODELS_SUN_H
 
+#include "../math/constants.h"
 #include "frames.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-/* Astronomical unit [m] (IAU 2012 Resolution B2). */
-#define ADCS_AU_M 1.495978707e11f
+/* ADCS_AU_M, the astronomical unit, is in math/constants.h. */
 
 /*
  * Geocentric position of the Sun in GCRF [m] at the TT instant tt (from adcs_time_tt):

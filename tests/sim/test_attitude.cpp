@@ -8,7 +8,7 @@
 
 #include "adcs_sim/attitude.hpp"
 #include "adcs_sim/integrators.hpp"
-#include "estimation/att_math.h"
+#include "math/att_math.h"
 
 // cmocka last: its fail() macro clashes with <ios>.
 #include <stdarg.h>
@@ -33,7 +33,7 @@ Eigen::Matrix3d skew(const Eigen::Vector3d &v)
 
 // The one test of the convention: q_BN takes N into B, Hamilton product,
 // composition order, dcm against the q (x) v (x) q* sandwich, and the
-// firmware's float32 implementation (firmware/estimation/att_math.h) against
+// firmware's float32 implementation (firmware/math/att_math.h) against
 // this one, so flight code and simulator cannot drift apart.
 void test_convention(void **)
 {

@@ -18,7 +18,7 @@
 #include "../../firmware/control/mtq.h"
 #include "../../firmware/control/nadir_point.h"
 #include "../../firmware/control/sun_point.h"
-#include "../../firmware/estimation/att_math.h"
+#include "../../firmware/math/att_math.h"
 #include "../../firmware/adcs.h"
 
 static const float M_MAX[3] = {0.1f, 0.1f, 0.1f};

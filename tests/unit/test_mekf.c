@@ -6,7 +6,7 @@
 
 #include "adcs/messages.h"
 #include "adcs/status.h"
-#include "../../firmware/estimation/att_math.h"
+#include "../../firmware/math/att_math.h"
 #include "../../firmware/estimation/mekf.h"
 
 static void to_float_q(const double q[4], float f[4])

@@ -11,7 +11,7 @@
 #include <stdio.h>
 
 #include "adcs/status.h"
-#include "../../firmware/estimation/att_math.h"
+#include "../../firmware/math/att_math.h"
 #include "../../firmware/estimation/mekf.h"
 #include "../../firmware/estimation/sun_sensor.h"
 #include "../../firmware/estimation/triad.h"

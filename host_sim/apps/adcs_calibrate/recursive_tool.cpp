@@ -13,7 +13,7 @@
 #include "calibration/diode_cal.h"
 #include "calibration/mag_cal.h"
 #include "csv.hpp"
-#include "estimation/att_math.h"
+#include "math/att_math.h"
 #include "estimation/triad.h"
 #include "models/albedo.h"
 

@@ -12,7 +12,7 @@
 //     2017, "Quaternion kinematics for the error-state Kalman filter",
 //     eq. 115), the transpose of the attitude matrix A(q) of Markley &
 //     Crassidis (2014), sec. 2.9.3, whose product is Shuster's. The firmware
-//     (firmware/estimation/att_math.h) uses the same convention in float32;
+//     (firmware/math/att_math.h) uses the same convention in float32;
 //     tests/sim/test_attitude.cpp checks the two against each other;
 //   - composition: q_CN = q_CB (x) q_BN  (R(q_CN) = R(q_CB) R(q_BN)), in the
 //     same order as the direction cosine matrices;

@@ -1,7 +1,7 @@
 /*
- * Dense float32 helpers of the calibration solvers (cal_linalg.h).
+ * Dense float32 helpers of the calibration solvers (linalg.h).
  */
-#include "cal_linalg.h"
+#include "linalg.h"
 
 #include <math.h>
 

@@ -2,8 +2,8 @@
  * Small dense linear algebra for the calibration solvers (float32, row-major
  * n x n arrays with n <= CAL_LINALG_MAX_N, no heap).
  */
-#ifndef ADCS_CALIBRATION_CAL_LINALG_H
-#define ADCS_CALIBRATION_CAL_LINALG_H
+#ifndef ADCS_MATH_LINALG_H
+#define ADCS_MATH_LINALG_H
 
 #ifdef __cplusplus
 extern "C" {
@@ -42,4 +42,4 @@ float cal_condition_equilibrated(const float *a, int n, float *work);
 }
 #endif
 
-#endif /* ADCS_CALIBRATION_CAL_LINALG_H */
+#endif /* ADCS_MATH_LINALG_H */

@@ -1,5 +1,5 @@
 /*
- * Small float32 vector, matrix and quaternion helpers of the estimator.
+ * Small float32 vector, matrix and quaternion helpers (estimation, control, calibration).
  *
  * Conventions (DESIGN.md): quaternions are scalar first, q = [w, x, y, z],
  * with the Hamilton product; q_BN takes vectors from N into B:
@@ -7,8 +7,8 @@
  * R(p (x) q) = R(p) R(q), so q_CN = q_CB (x) q_BN.
  * Matrices are row-major float arrays (m[3 * row + col]).
  */
-#ifndef ADCS_ESTIMATION_ATT_MATH_H
-#define ADCS_ESTIMATION_ATT_MATH_H
+#ifndef ADCS_MATH_ATT_MATH_H
+#define ADCS_MATH_ATT_MATH_H
 
 #ifdef __cplusplus
 extern "C" {
@@ -54,4 +54,4 @@ void att_err_quat(const float dtheta[3], float dq[4]);
 }
 #endif
 
-#endif /* ADCS_ESTIMATION_ATT_MATH_H */
+#endif /* ADCS_MATH_ATT_MATH_H */
