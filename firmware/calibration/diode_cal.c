@@ -31,6 +31,11 @@
 #include "../math/att_math.h"
 #include "adcs/status.h"
 #include "../math/constants.h"
+#include "../math/kalman.h"
+
+#if DIODE_CAL_N_MAX > KF_N_MAX
+#error "DIODE_CAL_N_MAX exceeds the state math/kalman.h holds"
+#endif
 
 #define DC_LIMB_COS (0.34f) /* -cos(110 deg): a face 110 deg from nadir still sees the limb */
 
@@ -284,47 +289,6 @@ static int albedo_vectors_N(const diode_cal_t *self, const float r_N[3], const f
     return 0;
 }
 
-/* Joseph-form scalar update on the n-state covariance (as in mekf_mag_update.c),
- * accumulating the error estimate dx. Returns 0, or -1 for a non-positive S. */
-static int scalar_update(diode_cal_t *self, int n, const float h[DIODE_CAL_N_MAX], float z, float r,
-                         float dx[DIODE_CAL_N_MAX])
-{
-    float ph[DIODE_CAL_N_MAX], k[DIODE_CAL_N_MAX], aph[DIODE_CAL_N_MAX];
-    float s = r, nu = z, hph;
-    int i, j;
-    for (i = 0; i < n; i++) {
-        float acc = 0.0f;
-        for (j = 0; j < n; j++) {
-            acc += self->P[i][j] * h[j];
-        }
-        ph[i] = acc;
-        s += h[i] * acc;
-        nu -= h[i] * dx[i];
-    }
-    if (!(s > 0.0f) || !isfinite(s)) {
-        return -1;
-    }
-    hph = s - r;
-    for (i = 0; i < n; i++) {
-        k[i] = ph[i] / s;
-        dx[i] += k[i] * nu;
-        aph[i] = ph[i] - k[i] * hph;
-    }
-    for (i = 0; i < n; i++) {
-        for (j = 0; j < n; j++) {
-            self->P[i][j] = self->P[i][j] - k[i] * ph[j] - aph[i] * k[j] + r * k[i] * k[j];
-        }
-    }
-    for (i = 0; i < n; i++) {
-        for (j = i + 1; j < n; j++) {
-            float m = 0.5f * (self->P[i][j] + self->P[j][i]);
-            self->P[i][j] = m;
-            self->P[j][i] = m;
-        }
-    }
-    return 0;
-}
-
 /* Innovation variance h^T P h + r and the statistic z'^2 / S, z' = z - h^T dx. */
 static float innovation_nis(const diode_cal_t *self, int n, const float h[DIODE_CAL_N_MAX], float z,
                             float r, const float dx[DIODE_CAL_N_MAX])
@@ -469,8 +433,10 @@ int diode_cal_step(diode_cal_t *self, const diode_cal_input_t *in)
             /* Chi-square gate on the sum of the two (nearly independent) components. */
             if (innovation_nis(self, n, h1, z1, r, dx) + innovation_nis(self, n, h2, z2, r, dx) <=
                 self->att.cfg.gate_chi2) {
-                if (scalar_update(self, n, h1, z1, r, dx) == 0 &&
-                    scalar_update(self, n, h2, z2, r, dx) == 0) {
+                if (kf_joseph_scalar_update(&self->P[0][0], n, DIODE_CAL_N_MAX, h1, z1, r, dx) ==
+                        0 &&
+                    kf_joseph_scalar_update(&self->P[0][0], n, DIODE_CAL_N_MAX, h2, z2, r, dx) ==
+                        0) {
                     self->n_mag_updates++;
                 }
             }
@@ -545,7 +511,7 @@ int diode_cal_step(diode_cal_t *self, const diode_cal_input_t *in)
                 self->n_diode_gated++;
                 continue;
             }
-            if (scalar_update(self, n, H, z, r, dx) == 0) {
+            if (kf_joseph_scalar_update(&self->P[0][0], n, DIODE_CAL_N_MAX, H, z, r, dx) == 0) {
                 self->n_diode_updates++;
                 used = 1;
             }

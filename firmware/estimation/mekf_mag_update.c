@@ -27,6 +27,7 @@
 #include "adcs/messages.h"
 #include "adcs/status.h"
 #include "../math/att_math.h"
+#include "../math/kalman.h"
 #include "mekf.h"
 
 int mekf_vector_model(const float q_BN[4], const float ref_N[3], float pred_B[3], float t1[3],
@@ -70,52 +71,6 @@ static void apply_error(mekf_t *f, const float dx[MEKF_N])
     f->bias_B_rad_s[0] += dx[3];
     f->bias_B_rad_s[1] += dx[4];
     f->bias_B_rad_s[2] += dx[5];
-}
-
-/*
- * One scalar update z = h^T dx + v, var(v) = r, in Joseph form
- * P <- (I - k h^T) P (I - k h^T)^T + r k k^T (Bucy & Joseph 1968; Maybeck
- * 1979, vol. 1), evaluated with A = I - k h^T factored so that it costs
- * O(n^2); followed by symmetrisation. dx accumulates the sequential estimate.
- */
-static void scalar_update(mekf_t *f, const float h[MEKF_N], float z, float r, float dx[MEKF_N])
-{
-    float ph[MEKF_N], k[MEKF_N], aph[MEKF_N];
-    float s = r, nu = z;
-    int i, j;
-    for (i = 0; i < MEKF_N; i++) {
-        float acc = 0.0f;
-        for (j = 0; j < MEKF_N; j++) {
-            acc += f->P[i][j] * h[j];
-        }
-        ph[i] = acc;
-        s += h[i] * acc;
-        nu -= h[i] * dx[i];
-    }
-    for (i = 0; i < MEKF_N; i++) {
-        k[i] = ph[i] / s;
-        dx[i] += k[i] * nu;
-    }
-    /* A P = P - k (P h)^T; (A P) h = P h - k (h^T P h). */
-    {
-        float hph = s - r;
-        for (i = 0; i < MEKF_N; i++) {
-            aph[i] = ph[i] - k[i] * hph;
-        }
-    }
-    /* (A P) A^T = A P - (A P h) k^T, then + r k k^T. */
-    for (i = 0; i < MEKF_N; i++) {
-        for (j = 0; j < MEKF_N; j++) {
-            f->P[i][j] = f->P[i][j] - k[i] * ph[j] - aph[i] * k[j] + r * k[i] * k[j];
-        }
-    }
-    for (i = 0; i < MEKF_N; i++) {
-        for (j = i + 1; j < MEKF_N; j++) {
-            float m = 0.5f * (f->P[i][j] + f->P[j][i]);
-            f->P[i][j] = m;
-            f->P[j][i] = m;
-        }
-    }
 }
 
 int mekf_vector_update(mekf_t *f, const float meas_B[3], const float ref_N[3], float sigma_rad,
@@ -180,8 +135,10 @@ int mekf_vector_update(mekf_t *f, const float meas_B[3], const float ref_N[3], f
         res = MEKF_UPDATE_GATED;
     } else {
         float dx[MEKF_N] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
-        scalar_update(f, &H[0], z[0], r, dx);
-        scalar_update(f, &H[MEKF_N], z[1], r, dx);
+        /* Two sequential scalar updates (math/kalman.h); r > 0 makes each innovation
+         * variance positive for a positive semi-definite P. */
+        (void)kf_joseph_scalar_update(&f->P[0][0], MEKF_N, MEKF_N, &H[0], z[0], r, dx);
+        (void)kf_joseph_scalar_update(&f->P[0][0], MEKF_N, MEKF_N, &H[MEKF_N], z[1], r, dx);
         apply_error(f, dx);
         f->consecutive_gated = 0u;
         f->n_updates++;
