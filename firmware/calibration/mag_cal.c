@@ -483,13 +483,146 @@ static int fail(mag_cal_report_t *rep, mag_cal_status_t s)
     return s == MAG_CAL_STATUS_NONFINITE ? ADCS_ERR_NONFINITE : ADCS_ERR_RANGE;
 }
 
+/* Levenberg-Marquardt constants (Marquardt 1963; Nocedal & Wright 2006, sec. 10.3). The
+ * iteration limit and the step tolerance are in mag_cal_config_t. */
+#define MAG_CAL_LM_MU_INIT 1e-3f    /* initial damping mu, relative to diag(J^T J) */
+#define MAG_CAL_LM_DIAG_EPS 1e-12f  /* added to the damped diagonal: a zero column stays SPD */
+#define MAG_CAL_LM_MU_CHOL_UP 10.0f /* mu factor while the damped matrix is not SPD ... */
+#define MAG_CAL_LM_MU_CHOL_MAX 1e8f /* ... until mu passes this: ILL_CONDITIONED */
+#define MAG_CAL_LM_MU_DOWN 0.2f     /* mu factor after a step that lowered the cost ... */
+#define MAG_CAL_LM_MU_MIN 1e-7f     /* ... never below this */
+#define MAG_CAL_LM_MU_UP 8.0f       /* mu factor after a rejected step ... */
+#define MAG_CAL_LM_MU_MAX 1e10f     /* ... beyond this no descent is left: converged */
+
+/* The Levenberg-Marquardt iterate and its work arrays. */
+typedef struct {
+    int n;                                  /* parameters solved for */
+    float inv_s;                            /* [1/nT] 1 / mean reference magnitude */
+    float x[MAG_CAL_N_MAX];                 /* parameters, normalised units */
+    float cost;                             /* sum of squared residuals at x */
+    float mu;                               /* damping */
+    uint16_t iter;                          /* iterations done */
+    int converged;                          /* 1 once a stopping test held */
+    float g[MAG_CAL_N_MAX];                 /* J^T r */
+    float N[MAG_CAL_N_MAX * MAG_CAL_N_MAX]; /* J^T J */
+    float M[MAG_CAL_N_MAX * MAG_CAL_N_MAX]; /* damped J^T J, then its Cholesky factor */
+} lm_t;
+
+/* Solve (J^T J + mu diag(J^T J)) dx = J^T r by Cholesky, raising mu while the damped matrix
+ * is not positive definite. Returns 0, or -1 once mu passed MAG_CAL_LM_MU_CHOL_MAX. */
+static int lm_damped_solve(lm_t *lm, float dx[MAG_CAL_N_MAX])
+{
+    const int n = lm->n;
+    int i;
+    for (;;) {
+        memcpy(lm->M, lm->N, sizeof(float) * (size_t)(n * n));
+        for (i = 0; i < n; i++) {
+            lm->M[n * i + i] += lm->mu * lm->N[n * i + i] + MAG_CAL_LM_DIAG_EPS;
+        }
+        if (cal_cholesky(lm->M, n) == 0) {
+            cal_cholesky_solve(lm->M, n, lm->g, dx);
+            return 0;
+        }
+        if (lm->mu > MAG_CAL_LM_MU_CHOL_MAX) {
+            return -1;
+        }
+        lm->mu *= MAG_CAL_LM_MU_CHOL_UP;
+    }
+}
+
+/* One Levenberg-Marquardt iteration with Marquardt's diagonal scaling. Returns
+ * MAG_CAL_STATUS_OK (lm->converged set when a stopping test held) or the failure. */
+static mag_cal_status_t lm_step(const mag_cal_t *self, lm_t *lm)
+{
+    const int n = lm->n;
+    float xt[MAG_CAL_N_MAX], dx[MAG_CAL_N_MAX], c_new;
+    int i, small = 1;
+    (void)accumulate(self, lm->inv_s, lm->x, n, lm->N, lm->g);
+    if (lm_damped_solve(lm, dx) != 0) {
+        return MAG_CAL_STATUS_ILL_CONDITIONED;
+    }
+    for (i = 0; i < n; i++) {
+        dx[i] = -dx[i];
+        xt[i] = lm->x[i] + dx[i];
+        if (fabsf(dx[i]) > self->cfg.step_tol * (1.0f + fabsf(lm->x[i]))) {
+            small = 0;
+        }
+    }
+    if (!finite_vec(xt, n)) {
+        return MAG_CAL_STATUS_NONFINITE;
+    }
+    if (small) {
+        lm->converged = 1;
+        return MAG_CAL_STATUS_OK;
+    }
+    c_new = accumulate(self, lm->inv_s, xt, n, NULL, NULL);
+    if (c_new < lm->cost) {
+        memcpy(lm->x, xt, sizeof(float) * (size_t)n);
+        lm->cost = c_new;
+        lm->mu = lm->mu * MAG_CAL_LM_MU_DOWN < MAG_CAL_LM_MU_MIN ? MAG_CAL_LM_MU_MIN
+                                                                 : lm->mu * MAG_CAL_LM_MU_DOWN;
+    } else {
+        lm->mu *= MAG_CAL_LM_MU_UP;
+        if (lm->mu > MAG_CAL_LM_MU_MAX) {
+            /* No descent left at float resolution: the cost is at its floor. */
+            lm->converged = 1;
+        }
+    }
+    return MAG_CAL_STATUS_OK;
+}
+
+/* Parameter sigma: var = s^2 diag((J^T J)^-1), s^2 = cost / (count - n), J^T J in lm->N at
+ * the solution. Returns 0, or -1 when J^T J is not positive definite. */
+static int lm_sigma(const mag_cal_t *self, lm_t *lm, float s_mean, mag_cal_report_t *rep)
+{
+    const int n = lm->n;
+    float s2;
+    int i;
+    memcpy(lm->M, lm->N, sizeof(float) * (size_t)(n * n));
+    if (cal_cholesky(lm->M, n) != 0) {
+        return -1;
+    }
+    s2 = lm->cost / (float)(self->count - (uint16_t)n);
+    for (i = 0; i < n; i++) {
+        float e[MAG_CAL_N_MAX], col[MAG_CAL_N_MAX];
+        int j;
+        for (j = 0; j < n; j++) {
+            e[j] = (i == j) ? 1.0f : 0.0f;
+        }
+        cal_cholesky_solve(lm->M, n, e, col);
+        rep->sigma[i] = sqrtf(s2 * col[i]) * (i >= 6 ? s_mean : 1.0f);
+    }
+    return 0;
+}
+
+/* Plausibility of the solution x (physical units): finite, scales and angles within the
+ * configured bounds, residual below max_rms_rel of the field. */
+static mag_cal_status_t plausible(const mag_cal_t *self, const float *x, int n, float s_mean,
+                                  const mag_cal_report_t *rep)
+{
+    int i;
+    if (!finite_vec(x, n) || !isfinite(rep->residual_rms_nT)) {
+        return MAG_CAL_STATUS_NONFINITE;
+    }
+    for (i = 0; i < 3; i++) {
+        if (!(x[i] >= self->cfg.min_scale && x[i] <= self->cfg.max_scale) ||
+            !(fabsf(x[3 + i]) <= self->cfg.max_angle_rad)) {
+            return MAG_CAL_STATUS_OUT_OF_RANGE;
+        }
+    }
+    if (!(rep->residual_rms_nT <= self->cfg.max_rms_rel * s_mean)) {
+        return MAG_CAL_STATUS_OUT_OF_RANGE;
+    }
+    return MAG_CAL_STATUS_OK;
+}
+
 int mag_cal_solve(mag_cal_t *self, mag_cal_params_t *out, mag_cal_report_t *rep)
 {
-    float x[MAG_CAL_N_MAX], xt[MAG_CAL_N_MAX], dx[MAG_CAL_N_MAX], g[MAG_CAL_N_MAX];
-    float N[MAG_CAL_N_MAX * MAG_CAL_N_MAX], M[MAG_CAL_N_MAX * MAG_CAL_N_MAX];
-    float s_mean = 0.0f, inv_s, cost, mu = 1e-3f, cond;
-    uint16_t k, iter = 0u;
-    int n, i, converged = 0;
+    lm_t lm;
+    float s_mean = 0.0f, cond;
+    uint16_t k;
+    int i;
+    mag_cal_status_t st;
     mag_cal_report_t local;
 
     if (self == NULL || out == NULL) {
@@ -499,8 +632,8 @@ int mag_cal_solve(mag_cal_t *self, mag_cal_params_t *out, mag_cal_report_t *rep)
         rep = &local;
     }
     memset(rep, 0, sizeof *rep);
-    n = self->cfg.coil_model ? MAG_CAL_N_MAX : MAG_CAL_N_BASE;
-    rep->n_params = (uint16_t)n;
+    lm.n = self->cfg.coil_model ? MAG_CAL_N_MAX : MAG_CAL_N_BASE;
+    rep->n_params = (uint16_t)lm.n;
     rep->n_samples = self->count;
     if (self->count < self->cfg.min_samples) {
         return fail(rep, MAG_CAL_STATUS_TOO_FEW);
@@ -509,119 +642,52 @@ int mag_cal_solve(mag_cal_t *self, mag_cal_params_t *out, mag_cal_report_t *rep)
         s_mean += self->bref_nT[k];
     }
     s_mean /= (float)self->count;
-    inv_s = 1.0f / s_mean;
+    lm.inv_s = 1.0f / s_mean;
 
     /* 1. Linear initial guess; the identity when the ellipsoid is not definite
      * (then Levenberg-Marquardt starts from the nominal sensor). */
-    if (ellipsoid_guess(self, inv_s, x) != 0) {
-        memset(x, 0, sizeof x);
-        x[0] = x[1] = x[2] = 1.0f;
+    if (ellipsoid_guess(self, lm.inv_s, lm.x) != 0) {
+        memset(lm.x, 0, sizeof lm.x);
+        lm.x[0] = lm.x[1] = lm.x[2] = 1.0f;
     }
-    cost = accumulate(self, inv_s, x, n, NULL, NULL);
-    rep->initial_rms_nT = sqrtf(cost / (float)self->count) * s_mean;
+    lm.cost = accumulate(self, lm.inv_s, lm.x, lm.n, NULL, NULL);
+    rep->initial_rms_nT = sqrtf(lm.cost / (float)self->count) * s_mean;
 
-    /* 2. Levenberg-Marquardt with Marquardt's diagonal scaling:
-     * (J^T J + mu diag(J^T J)) dx = -J^T r (Marquardt 1963; Nocedal & Wright
-     * 2006, sec. 10.3). */
-    while (iter < self->cfg.max_iterations) {
-        float c_new;
-        iter++;
-        (void)accumulate(self, inv_s, x, n, N, g);
-        for (;;) {
-            memcpy(M, N, sizeof(float) * (size_t)(n * n));
-            for (i = 0; i < n; i++) {
-                M[n * i + i] += mu * N[n * i + i] + 1e-12f;
-            }
-            if (cal_cholesky(M, n) != 0) {
-                if (mu > 1e8f) {
-                    return fail(rep, MAG_CAL_STATUS_ILL_CONDITIONED);
-                }
-                mu *= 10.0f;
-                continue;
-            }
-            cal_cholesky_solve(M, n, g, dx);
-            break;
-        }
-        {
-            int small = 1;
-            for (i = 0; i < n; i++) {
-                dx[i] = -dx[i];
-                xt[i] = x[i] + dx[i];
-                if (fabsf(dx[i]) > self->cfg.step_tol * (1.0f + fabsf(x[i]))) {
-                    small = 0;
-                }
-            }
-            if (!finite_vec(xt, n)) {
-                return fail(rep, MAG_CAL_STATUS_NONFINITE);
-            }
-            if (small) {
-                converged = 1;
-                break;
-            }
-        }
-        c_new = accumulate(self, inv_s, xt, n, NULL, NULL);
-        if (c_new < cost) {
-            memcpy(x, xt, sizeof(float) * (size_t)n);
-            cost = c_new;
-            mu = mu * 0.2f < 1e-7f ? 1e-7f : mu * 0.2f;
-        } else {
-            mu *= 8.0f;
-            if (mu > 1e10f) {
-                /* No descent left at float resolution: the cost is at its floor. */
-                converged = 1;
-                break;
-            }
+    /* 2. Levenberg-Marquardt: (J^T J + mu diag(J^T J)) dx = -J^T r. */
+    lm.mu = MAG_CAL_LM_MU_INIT;
+    lm.iter = 0u;
+    lm.converged = 0;
+    while (!lm.converged && lm.iter < self->cfg.max_iterations) {
+        lm.iter++;
+        st = lm_step(self, &lm);
+        if (st != MAG_CAL_STATUS_OK) {
+            return fail(rep, st);
         }
     }
-    rep->iterations = iter;
-    rep->residual_rms_nT = sqrtf(cost / (float)self->count) * s_mean;
+    rep->iterations = lm.iter;
+    rep->residual_rms_nT = sqrtf(lm.cost / (float)self->count) * s_mean;
 
     /* 3. Observability at the solution (also explains a failed convergence:
      * an unobservable direction is reported as such, not as slow progress). */
-    (void)accumulate(self, inv_s, x, n, N, g);
-    cond = cal_condition_equilibrated(N, n, M);
+    (void)accumulate(self, lm.inv_s, lm.x, lm.n, lm.N, lm.g);
+    cond = cal_condition_equilibrated(lm.N, lm.n, lm.M);
     rep->condition = cond;
-    if (!converged && cond <= self->cfg.max_condition) {
+    if (!lm.converged && cond <= self->cfg.max_condition) {
         return fail(rep, MAG_CAL_STATUS_NOT_CONVERGED);
     }
-    if (!(cond <= self->cfg.max_condition)) {
+    if (!(cond <= self->cfg.max_condition) || lm_sigma(self, &lm, s_mean, rep) != 0) {
         return fail(rep, MAG_CAL_STATUS_ILL_CONDITIONED);
-    }
-    /* Parameter sigma: var = s^2 diag((J^T J)^-1), s^2 = cost / (count - n). */
-    memcpy(M, N, sizeof(float) * (size_t)(n * n));
-    if (cal_cholesky(M, n) != 0) {
-        return fail(rep, MAG_CAL_STATUS_ILL_CONDITIONED);
-    }
-    {
-        float s2 = cost / (float)(self->count - (uint16_t)n);
-        for (i = 0; i < n; i++) {
-            float e[MAG_CAL_N_MAX], col[MAG_CAL_N_MAX];
-            int j;
-            for (j = 0; j < n; j++) {
-                e[j] = (i == j) ? 1.0f : 0.0f;
-            }
-            cal_cholesky_solve(M, n, e, col);
-            rep->sigma[i] = sqrtf(s2 * col[i]) * (i >= 6 ? s_mean : 1.0f);
-        }
     }
 
     /* Back to physical units and plausibility. */
-    for (i = 6; i < n; i++) {
-        x[i] *= s_mean;
+    for (i = 6; i < lm.n; i++) {
+        lm.x[i] *= s_mean;
     }
-    if (!finite_vec(x, n) || !isfinite(rep->residual_rms_nT)) {
-        return fail(rep, MAG_CAL_STATUS_NONFINITE);
+    st = plausible(self, lm.x, lm.n, s_mean, rep);
+    if (st != MAG_CAL_STATUS_OK) {
+        return fail(rep, st);
     }
-    for (i = 0; i < 3; i++) {
-        if (!(x[i] >= self->cfg.min_scale && x[i] <= self->cfg.max_scale) ||
-            !(fabsf(x[3 + i]) <= self->cfg.max_angle_rad)) {
-            return fail(rep, MAG_CAL_STATUS_OUT_OF_RANGE);
-        }
-    }
-    if (!(rep->residual_rms_nT <= self->cfg.max_rms_rel * s_mean)) {
-        return fail(rep, MAG_CAL_STATUS_OUT_OF_RANGE);
-    }
-    mag_cal_vector_to_params(x, (uint16_t)n, out);
+    mag_cal_vector_to_params(lm.x, (uint16_t)lm.n, out);
     rep->status = MAG_CAL_STATUS_OK;
     return ADCS_OK;
 }
