@@ -2,6 +2,7 @@
 #include "adcs.h"
 
 #include "adcs_internal.h"
+#include "adcs_check.h"
 
 #include <math.h>
 #include <string.h>
@@ -18,6 +19,8 @@
 #include "models/models.h"
 #include "math/constants.h"
 
+/* |q|^2 - 1 allowed after renormalisation: float32 rounding leaves about 1e-7. */
+#define ADCS_QUAT_NORM_TOL 1.0e-4f
 #define ADCS_TRIAD_ALBEDO_PASSES 4 /* albedo-corrected TRIAD passes at initialisation */
 
 static void control_config_default(adcs_control_config_t *c)
@@ -407,7 +410,7 @@ static void sense_gyro(adcs_t *self, step_t *s)
     if (s->gyro_ok && !att_all_finite(p->gyro_B_rad_s, 3)) {
         s->gyro_ok = 0;
         s->nonfinite = 1;
-        self->sensor_rejected++;
+        self->health.sensor_rejected++;
     }
     if (s->gyro_ok && (p->fault & ADCS_SENSOR_FAULT_GYRO_SATURATED) != 0u) {
         s->gyro_ok = 0; /* a clipped rate would integrate into attitude error */
@@ -415,9 +418,9 @@ static void sense_gyro(adcs_t *self, step_t *s)
     if (s->gyro_ok) {
         memcpy(self->last_gyro_B_rad_s, p->gyro_B_rad_s, sizeof self->last_gyro_B_rad_s);
         self->have_gyro = 1u;
-        self->gyro_missing = 0u;
+        self->health.gyro_missing = 0u;
     } else {
-        self->gyro_missing = count_up(self->gyro_missing);
+        self->health.gyro_missing = count_up(self->health.gyro_missing);
     }
 }
 
@@ -432,7 +435,7 @@ static void sense_mag(adcs_t *self, step_t *s)
     if (s->mag_ok && !att_all_finite(p->mag_B_nT, 3)) {
         s->mag_ok = 0;
         s->nonfinite = 1;
-        self->sensor_rejected++;
+        self->health.sensor_rejected++;
     }
     if (s->mag_ok && (p->fault & ADCS_SENSOR_FAULT_MAG_SATURATED) != 0u) {
         s->mag_ok = 0;
@@ -462,7 +465,7 @@ static void sense_mag(adcs_t *self, step_t *s)
             s->mag_ok = 0;
         }
     }
-    self->mag_missing = s->mag_ok ? 0u : count_up(self->mag_missing);
+    self->health.mag_missing = s->mag_ok ? 0u : count_up(self->health.mag_missing);
 }
 
 /* Reference vectors from the on-board models at the GPS position. */
@@ -473,14 +476,14 @@ static void reference_models(adcs_t *self, step_t *s)
     if ((p->valid & ADCS_SENSOR_VALID_GPS) != 0u) {
         if (!att_all_finite(p->gps_r_E_m, 3)) {
             s->nonfinite = 1;
-            self->sensor_rejected++;
+            self->health.sensor_rejected++;
         } else if (adcs_models_eval(p->t_us, p->gps_r_E_m, &s->mdl) == ADCS_OK &&
                    att_all_finite(s->mdl.b_N_nT, 3) && att_all_finite(s->mdl.sun_N, 3)) {
             s->ref_ok = 1;
         }
     }
     if (!s->ref_ok) {
-        self->no_reference_steps++;
+        self->health.no_reference_steps++;
     }
     s->sunlit_ref = s->ref_ok && s->mdl.in_shadow == 0u;
 }
@@ -494,7 +497,7 @@ static void sense_sun(adcs_t *self, step_t *s)
         diode_solve(self, p, s->ref_ok ? &s->mdl : NULL, &s->sun);
         if (s->sun.n_nonfinite > 0u) {
             s->nonfinite = 1;
-            self->sensor_rejected += s->sun.n_nonfinite;
+            self->health.sensor_rejected += s->sun.n_nonfinite;
         }
     }
     s->sun.eclipse = self->sun.eclipse;
@@ -503,9 +506,9 @@ static void sense_sun(adcs_t *self, step_t *s)
     /* SUN_LOSS: outside eclipse and no photodiode lit. Fewer than three lit diodes is no
      * loss: a face pointed at the Sun lights only its own (docs/control.md). */
     if (s->sun_good || s->sun.eclipse != 0u || s->sun.n_lit > 0u) {
-        self->sun_missing = 0u;
+        self->health.sun_missing = 0u;
     } else {
-        self->sun_missing = count_up(self->sun_missing);
+        self->health.sun_missing = count_up(self->health.sun_missing);
     }
 }
 
@@ -524,6 +527,28 @@ static void estimate(adcs_t *self, step_t *s)
         if (s->sun_good && s->sunlit_ref) {
             (void)mekf_sun_update(&self->mekf, s->sun.sun_B, s->mdl.sun_N, s->sun.sigma_rad, NULL);
         }
+    }
+}
+
+/* The invariants of the estimate and the mode (adcs_check.h): a unit quaternion after the
+ * filter's renormalisation and a covariance with a non-negative finite diagonal, else a
+ * fresh TRIAD is requested; a mode within adcs_mode, else SAFE. Each failure is counted. */
+static void invariants(adcs_t *self)
+{
+    uint32_t *failures = &self->health.check_failures;
+    if (self->mekf.initialised != 0u) {
+        const float *q = self->mekf.q_BN;
+        const float qq = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+        int i, ok = ADCS_CHECK(*failures, fabsf(qq - 1.0f) < ADCS_QUAT_NORM_TOL);
+        for (i = 0; i < MEKF_N; i++) {
+            ok &= ADCS_CHECK(*failures, self->mekf.P[i][i] >= 0.0f && isfinite(self->mekf.P[i][i]));
+        }
+        if (!ok) {
+            self->mekf.reinit_request = 1u;
+        }
+    }
+    if (!ADCS_CHECK(*failures, self->mm.mode <= (uint8_t)ADCS_ADCS_MODE_NADIR_POINT)) {
+        mode_enter(&self->mm, (uint8_t)ADCS_ADCS_MODE_SAFE);
     }
 }
 
@@ -547,16 +572,16 @@ static void faults(adcs_t *self, step_t *s)
     if (s->nonfinite) {
         s->fault |= (uint16_t)ADCS_ADCS_FAULT_NONFINITE_INPUT;
     }
-    if (self->mag_missing >= self->cfg.mag_loss_steps) {
+    if (self->health.mag_missing >= self->cfg.mag_loss_steps) {
         s->fault |= (uint16_t)ADCS_ADCS_FAULT_MAG_LOSS;
     }
-    if (self->gyro_missing >= self->cfg.gyro_loss_steps) {
+    if (self->health.gyro_missing >= self->cfg.gyro_loss_steps) {
         s->fault |= (uint16_t)ADCS_ADCS_FAULT_GYRO_LOSS;
     }
-    if (self->sun_missing >= self->cfg.sun_loss_steps) {
+    if (self->health.sun_missing >= self->cfg.sun_loss_steps) {
         s->fault |= (uint16_t)ADCS_ADCS_FAULT_SUN_LOSS;
     }
-    self->nonfinite_steps = s->nonfinite ? count_up(self->nonfinite_steps) : 0u;
+    self->health.nonfinite_steps = s->nonfinite ? count_up(self->health.nonfinite_steps) : 0u;
 }
 
 /* Mode manager, calibrations and the controller of the mode (docs/control.md). */
@@ -617,7 +642,7 @@ static void telemetry(const adcs_t *self, const step_t *s, adcs_output_t *out)
     tm->mag_cal_progress_pct = self->mag_cal_progress;
     tm->diode_cal_state = (adcs_cal_state_t)self->diode_cal_state;
     tm->diode_cal_progress_pct = self->diode_cal_progress;
-    tm->sensor_rejected = self->sensor_rejected + self->mekf.n_nonfinite;
+    tm->sensor_rejected = self->health.sensor_rejected + self->mekf.n_nonfinite;
     tm->innov_rejected = self->mekf.n_gated;
     tm->cmd_rejected = self->cmd_rejected;
     for (i = 0; i < 3; i++) {
@@ -645,13 +670,14 @@ int adcs_step(adcs_t *self, const adcs_input_t *in, adcs_output_t *out)
     reference_models(self, &s);
     sense_sun(self, &s);
     estimate(self, &s);
+    invariants(self);
     faults(self, &s);
     orbit_normal_update(&self->orbit, s.ref_ok ? s.mdl.r_N_m : NULL, s.dt_s,
                         self->cfg.ctrl.orbit_filter_tau_s);
     memset(out, 0, sizeof *out);
     control(self, &s, &out->actuator);
     out->actuator.t_us = s.p->t_us;
-    self->last_fault = s.fault;
+    self->health.last_fault = s.fault;
     self->step++;
     telemetry(self, &s, out);
     return ADCS_OK;

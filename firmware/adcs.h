@@ -144,6 +144,19 @@ typedef struct {
     adcs_actuator_command_t actuator; /* coil command of this step (see top of file) */
 } adcs_output_t;
 
+/* Sensor and fault bookkeeping of the step (docs/control.md, "Faults"). */
+typedef struct {
+    uint32_t sensor_rejected;    /* [-] readings rejected as NaN/Inf since init */
+    uint32_t no_reference_steps; /* [-] steps without reference vectors (no GPS or model error) */
+    uint32_t check_failures;     /* [-] broken invariants counted by ADCS_CHECK (adcs_check.h) */
+    uint16_t mag_missing;        /* [steps] consecutive steps without a usable field reading */
+    uint16_t gyro_missing;       /* [steps] consecutive steps without a valid gyro reading */
+    uint16_t sun_missing;        /* [steps] consecutive sunlit steps without a GOOD sun vector */
+    uint16_t nonfinite_steps;    /* [steps] consecutive steps with a NaN/Inf reading */
+    uint16_t last_fault;         /* ADCS_ADCS_FAULT_* raised by the last step */
+    uint8_t safe_fault_active;   /* 1 if the last step raised a fault that demands SAFE */
+} adcs_health_t;
+
 /* The whole ADCS state; sizeof(adcs_t) is the RAM footprint (docs/estimator.md). */
 typedef struct {
     adcs_config_t cfg;
@@ -152,12 +165,6 @@ typedef struct {
     float last_gyro_B_rad_s[3];  /* [rad/s] last valid gyro sample, held for propagation */
     uint8_t have_gyro;           /* 1 once a valid gyro sample arrived */
     uint32_t step;               /* [-] steps executed since adcs_init */
-    uint32_t sensor_rejected;    /* [-] readings rejected as NaN/Inf since init */
-    uint32_t no_reference_steps; /* [-] steps without reference vectors (no GPS or model error) */
-    uint16_t mag_missing;        /* [steps] consecutive steps without a usable field reading */
-    uint16_t gyro_missing;       /* [steps] consecutive steps without a valid gyro reading */
-    uint16_t sun_missing;        /* [steps] consecutive sunlit steps without a GOOD sun vector */
-    uint16_t nonfinite_steps;    /* [steps] consecutive steps with a NaN/Inf reading */
     mode_manager_t mm;           /* mission mode */
     bdot_t bdot;                 /* B-dot filter state */
     point_pd_t pd;               /* pointing law state (integral) */
@@ -181,8 +188,7 @@ typedef struct {
     uint8_t diode_cal_state;     /* ADCS_CAL_STATE_* of the photodiode calibration */
     uint8_t mag_cal_progress;    /* [%] */
     uint8_t diode_cal_progress;  /* [%] */
-    uint16_t last_fault;         /* ADCS_ADCS_FAULT_* raised by the last step */
-    uint8_t safe_fault_active;   /* 1 if the last step raised a fault that demands SAFE */
+    adcs_health_t health;        /* sensor and fault counters, broken invariants */
     uint32_t cmd_rejected;       /* [-] commands answered with a result other than OK */
 } adcs_t;
 

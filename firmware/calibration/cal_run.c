@@ -157,7 +157,7 @@ uint8_t adcs_cal_command(adcs_t *self, uint8_t target, int start)
     uint8_t r;
     if (target == (uint8_t)ADCS_CAL_TARGET_MAG) {
         if (start) {
-            r = mode_command(&self->mm, (uint8_t)ADCS_ADCS_MODE_MAG_CAL, self->safe_fault_active,
+            r = mode_command(&self->mm, (uint8_t)ADCS_ADCS_MODE_MAG_CAL, self->health.safe_fault_active,
                              self->mekf.initialised);
         } else if (self->mm.mode == (uint8_t)ADCS_ADCS_MODE_MAG_CAL) {
             self->mag_cal_state = (uint8_t)ADCS_CAL_STATE_ABORTED;
@@ -169,7 +169,7 @@ uint8_t adcs_cal_command(adcs_t *self, uint8_t target, int start)
         }
     } else if (target == (uint8_t)ADCS_CAL_TARGET_DIODES) {
         if (start) {
-            r = mode_command(&self->mm, (uint8_t)ADCS_ADCS_MODE_DIODE_CAL, self->safe_fault_active,
+            r = mode_command(&self->mm, (uint8_t)ADCS_ADCS_MODE_DIODE_CAL, self->health.safe_fault_active,
                              self->mekf.initialised);
         } else if (self->mm.mode == (uint8_t)ADCS_ADCS_MODE_DIODE_CAL) {
             self->diode_cal_state = (uint8_t)ADCS_CAL_STATE_ABORTED;

@@ -100,7 +100,7 @@ static void pointing_feedforward(adcs_t *self, const float r_N_m[3])
 void controller_prepare(const adcs_t *self, adcs_stage_in_t *ci)
 {
     int i;
-    ci->rate_ok = self->have_gyro != 0u && self->gyro_missing < self->cfg.gyro_loss_steps;
+    ci->rate_ok = self->have_gyro != 0u && self->health.gyro_missing < self->cfg.gyro_loss_steps;
     for (i = 0; i < 3; i++) {
         ci->w_B_rad_s[i] =
             ci->rate_ok ? self->last_gyro_B_rad_s[i] - self->mekf.bias_B_rad_s[i] : 0.0f;

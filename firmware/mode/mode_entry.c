@@ -27,7 +27,7 @@ static int safe_fault(const adcs_t *self, uint16_t fault)
                               m == (uint8_t)ADCS_ADCS_MODE_SUN_POINT ||
                               m == (uint8_t)ADCS_ADCS_MODE_NADIR_POINT;
     return (fault & loss) != 0u || (uses_estimate && (fault & ADCS_ADCS_FAULT_DIVERGED) != 0u) ||
-           self->nonfinite_steps >= self->cfg.ctrl.nonfinite_safe_steps;
+           self->health.nonfinite_steps >= self->cfg.ctrl.nonfinite_safe_steps;
 }
 
 /* Largest attitude 1-sigma of the filter [rad]. */
@@ -93,7 +93,7 @@ void adcs_mode_update(adcs_t *self, const adcs_stage_in_t *ci, uint16_t fault)
     mi.rate_valid = (uint8_t)ci->rate_ok;
     mi.sensors_ok = (uint8_t)(ci->gyro_ok || ci->mag_ok);
     mi.fault = (uint8_t)safe_fault(self, fault);
-    self->safe_fault_active = mi.fault;
+    self->health.safe_fault_active = mi.fault;
     mi.est_initialised = self->mekf.initialised;
     mi.att_sigma_rad = att_sigma(&self->mekf);
     mi.mag_cal_state = self->mag_cal_state;

@@ -270,7 +270,7 @@ static void test_no_position_propagates_only(void **state)
     assert_true(out.telemetry.cov_diag[0] + out.telemetry.cov_diag[1] + out.telemetry.cov_diag[2] >
                 p_before);
     assert_true(att_err(q, &out.telemetry) < 1e-3); /* propagated with the gyro */
-    assert_int_equal(a.no_reference_steps, 1u);
+    assert_int_equal(a.health.no_reference_steps, 1u);
     assert_int_equal(out.telemetry.est & ADCS_EST_FLAGS_NO_REFERENCE, ADCS_EST_FLAGS_NO_REFERENCE);
     /* the models refusing the position (inside the Earth): same */
     make_input(q, w, T0_US + 200000u, 0, 1, 0.1f, &in, &m);
@@ -280,8 +280,41 @@ static void test_no_position_propagates_only(void **state)
     assert_int_equal(adcs_models_eval(in.sensors.t_us, in.sensors.gps_r_E_m, &m), ADCS_ERR_RANGE);
     assert_int_equal(adcs_step(&a, &in, &out), ADCS_OK);
     assert_int_equal(out.telemetry.est & ADCS_EST_FLAGS_MAG_USED, 0u);
-    assert_int_equal(a.no_reference_steps, 2u);
+    assert_int_equal(a.health.no_reference_steps, 2u);
     assert_int_equal(out.telemetry.est & ADCS_EST_FLAGS_NO_REFERENCE, ADCS_EST_FLAGS_NO_REFERENCE);
+}
+
+/* Broken invariants (adcs_check.h) are counted and handled: a non-unit quaternion asks for
+ * a fresh TRIAD, a mode outside adcs_mode enters SAFE; a healthy step counts nothing. */
+static void test_invariant_checks(void **state)
+{
+    static adcs_t a;
+    adcs_input_t in;
+    adcs_output_t out;
+    adcs_models_out_t m;
+    double q[4] = {0.9, 0.1, -0.3, 0.3}, w[3] = {0.01, -0.02, 0.015};
+    int i;
+    (void)state;
+    tt_qnorm(q);
+    setup_adcs(&a);
+    make_input(q, w, T0_US + 1000000u, 0, 1, 0.0f, &in, &m);
+    assert_int_equal(adcs_step(&a, &in, &out), ADCS_OK);
+    assert_true(a.mekf.initialised != 0u);
+    assert_int_equal(a.health.check_failures, 0u);
+    /* no position and no elapsed time: nothing renormalises the corrupted quaternion */
+    for (i = 0; i < 4; i++) {
+        a.mekf.q_BN[i] *= 1.01f;
+    }
+    a.mekf.reinit_request = 0u;
+    make_input(q, w, T0_US + 1000000u, 0, 1, 0.0f, &in, &m);
+    in.sensors.valid &= (uint8_t)~ADCS_SENSOR_VALID_GPS;
+    assert_int_equal(adcs_step(&a, &in, &out), ADCS_OK);
+    assert_int_equal(a.health.check_failures, 1u);
+    assert_int_equal(a.mekf.reinit_request, 1u);
+    a.mm.mode = 200u;
+    assert_int_equal(adcs_step(&a, &in, &out), ADCS_OK);
+    assert_true(a.health.check_failures >= 2u);
+    assert_int_equal(out.telemetry.mode, ADCS_ADCS_MODE_SAFE);
 }
 
 /* NaN/Inf readings (passed through by the decoder) are rejected and counted. */
@@ -548,6 +581,7 @@ int main(void)
         cmocka_unit_test(test_init_by_triad_then_track),
         cmocka_unit_test(test_eclipse_mag_only),
         cmocka_unit_test(test_no_position_propagates_only),
+        cmocka_unit_test(test_invariant_checks),
         cmocka_unit_test(test_nonfinite_inputs),
         cmocka_unit_test(test_mag_loss),
         cmocka_unit_test(test_divergence_recovery),
