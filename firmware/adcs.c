@@ -316,7 +316,9 @@ static void diode_solve(adcs_t *self, const adcs_sensor_packet_t *p, const adcs_
     if (mdl != NULL) {
         albedo_correct(self, mdl, n, cur, alb_sigma);
     }
-    (void)sun_sensor_solve_sigma(&self->sun, cur, n, p->diode_valid_mask, alb_sigma, sun);
+    /* inputs checked by the caller; a failed solve leaves quality INVALID */
+    ADCS_IGNORE_STATUS(
+        sun_sensor_solve_sigma(&self->sun, cur, n, p->diode_valid_mask, alb_sigma, sun));
 }
 
 /*
@@ -404,7 +406,8 @@ static void sense_gyro(adcs_t *self, step_t *s)
             (self->have_gyro != 0u) ? self->last_gyro_B_rad_s : self->mekf.bias_B_rad_s;
         float hold[3];
         memcpy(hold, g, sizeof hold);
-        (void)mekf_propagate(&self->mekf, hold, s->dt_s);
+        /* dt checked on entry; a non-finite rate is counted by the filter */
+        ADCS_IGNORE_STATUS(mekf_propagate(&self->mekf, hold, s->dt_s));
     }
     s->gyro_ok = (p->valid & ADCS_SENSOR_VALID_GYRO) != 0u;
     if (s->gyro_ok && !att_all_finite(p->gyro_B_rad_s, 3)) {
@@ -522,10 +525,14 @@ static void estimate(adcs_t *self, step_t *s)
     }
     if (self->mekf.initialised != 0u && s->ref_ok) {
         if (s->mag_ok) {
-            (void)mekf_mag_update(&self->mekf, s->mag_B_nT, s->mdl.b_N_nT, s->mag_sigma_rad, NULL);
+            /* gated and rejected updates are counted by the filter (n_gated, est flags) */
+            ADCS_IGNORE_STATUS(
+                mekf_mag_update(&self->mekf, s->mag_B_nT, s->mdl.b_N_nT, s->mag_sigma_rad, NULL));
         }
         if (s->sun_good && s->sunlit_ref) {
-            (void)mekf_sun_update(&self->mekf, s->sun.sun_B, s->mdl.sun_N, s->sun.sigma_rad, NULL);
+            /* gated and rejected updates are counted by the filter (n_gated, est flags) */
+            ADCS_IGNORE_STATUS(
+                mekf_sun_update(&self->mekf, s->sun.sun_B, s->mdl.sun_N, s->sun.sigma_rad, NULL));
         }
     }
 }

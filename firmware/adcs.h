@@ -21,6 +21,7 @@
 #ifndef ADCS_ADCS_H
 #define ADCS_ADCS_H
 
+#include "adcs_check.h"
 #include <stdint.h>
 
 #include "adcs/messages.h"
@@ -200,7 +201,7 @@ void adcs_config_default(adcs_config_t *cfg);
  * sun sensor's own checks). Returns ADCS_OK, ADCS_ERR_ARG (NULL) or
  * ADCS_ERR_RANGE.
  */
-int adcs_config_check(const adcs_config_t *cfg);
+ADCS_NODISCARD int adcs_config_check(const adcs_config_t *cfg);
 
 /*
  * Initialise *self from *cfg (copied and checked). Returns ADCS_OK,
@@ -209,7 +210,7 @@ int adcs_config_check(const adcs_config_t *cfg);
  * a non-positive sigma, loss count or separation, or an unknown anchor).
  * The mode starts in BOOT.
  */
-int adcs_init(adcs_t *self, const adcs_config_t *cfg);
+ADCS_NODISCARD int adcs_init(adcs_t *self, const adcs_config_t *cfg);
 
 /*
  * One step: propagate the MEKF over in->dt_s with the previous gyro sample,
@@ -227,7 +228,7 @@ int adcs_init(adcs_t *self, const adcs_config_t *cfg);
  * (nothing changed, *out untouched) for dt_s NaN, negative or above
  * cfg.mekf.max_dt_s.
  */
-int adcs_step(adcs_t *self, const adcs_input_t *in, adcs_output_t *out);
+ADCS_NODISCARD int adcs_step(adcs_t *self, const adcs_input_t *in, adcs_output_t *out);
 
 /*
  * Re-apply self->cfg.ctrl and self->cfg.mode to the controllers and the mode
@@ -296,7 +297,7 @@ void adcs_apply_control_config(adcs_t *self);
  * Returns ADCS_OK with *ack filled (the outcome is in ack->result);
  * ADCS_ERR_ARG for NULL arguments (*ack untouched).
  */
-int adcs_command(adcs_t *self, const adcs_command_t *cmd, adcs_command_ack_t *ack);
+ADCS_NODISCARD int adcs_command(adcs_t *self, const adcs_command_t *cmd, adcs_command_ack_t *ack);
 
 #ifdef __cplusplus
 }

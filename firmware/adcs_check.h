@@ -14,9 +14,12 @@
 extern "C" {
 #endif
 
-/* A status the caller must look at (GCC and Clang; empty elsewhere). GCC warns even on a
- * (void) cast of such a call: discard one on purpose with ADCS_IGNORE_STATUS. */
-#if defined(__GNUC__) || defined(__clang__)
+/* A status the caller must look at: C++17 [[nodiscard]] (silenced by a (void) cast), GCC's
+ * and Clang's warn_unused_result in C, empty elsewhere. GCC warns even on a (void) cast of
+ * such a call in C: discard one on purpose with ADCS_IGNORE_STATUS. */
+#if defined(__cplusplus) && __cplusplus >= 201703L
+#define ADCS_NODISCARD [[nodiscard]]
+#elif defined(__GNUC__) || defined(__clang__)
 #define ADCS_NODISCARD __attribute__((warn_unused_result))
 #else
 #define ADCS_NODISCARD

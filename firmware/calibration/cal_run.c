@@ -157,8 +157,8 @@ uint8_t adcs_cal_command(adcs_t *self, uint8_t target, int start)
     uint8_t r;
     if (target == (uint8_t)ADCS_CAL_TARGET_MAG) {
         if (start) {
-            r = mode_command(&self->mm, (uint8_t)ADCS_ADCS_MODE_MAG_CAL, self->health.safe_fault_active,
-                             self->mekf.initialised);
+            r = mode_command(&self->mm, (uint8_t)ADCS_ADCS_MODE_MAG_CAL,
+                             self->health.safe_fault_active, self->mekf.initialised);
         } else if (self->mm.mode == (uint8_t)ADCS_ADCS_MODE_MAG_CAL) {
             self->mag_cal_state = (uint8_t)ADCS_CAL_STATE_ABORTED;
             mode_enter(&self->mm, mode_next_stage(&self->mm, (uint8_t)ADCS_ADCS_MODE_MAG_CAL,
@@ -169,8 +169,8 @@ uint8_t adcs_cal_command(adcs_t *self, uint8_t target, int start)
         }
     } else if (target == (uint8_t)ADCS_CAL_TARGET_DIODES) {
         if (start) {
-            r = mode_command(&self->mm, (uint8_t)ADCS_ADCS_MODE_DIODE_CAL, self->health.safe_fault_active,
-                             self->mekf.initialised);
+            r = mode_command(&self->mm, (uint8_t)ADCS_ADCS_MODE_DIODE_CAL,
+                             self->health.safe_fault_active, self->mekf.initialised);
         } else if (self->mm.mode == (uint8_t)ADCS_ADCS_MODE_DIODE_CAL) {
             self->diode_cal_state = (uint8_t)ADCS_CAL_STATE_ABORTED;
             mode_enter(&self->mm, (uint8_t)ADCS_ADCS_MODE_ESTIMATE);

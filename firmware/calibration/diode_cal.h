@@ -53,6 +53,7 @@
 #ifndef ADCS_CALIBRATION_DIODE_CAL_H
 #define ADCS_CALIBRATION_DIODE_CAL_H
 
+#include "../adcs_check.h"
 #include <stdint.h>
 
 #include "../estimation/mekf.h"
@@ -140,8 +141,8 @@ void diode_cal_config_default(diode_cal_config_t *cfg);
  * defaults. Returns ADCS_OK, ADCS_ERR_ARG (NULL self/att/nominal), ADCS_ERR_RANGE
  * (att not initialised, a bad nominal model or config).
  */
-int diode_cal_start(diode_cal_t *self, const diode_cal_config_t *cfg, const mekf_t *att,
-                    const sun_sensor_config_t *nominal);
+ADCS_NODISCARD int diode_cal_start(diode_cal_t *self, const diode_cal_config_t *cfg,
+                                   const mekf_t *att, const sun_sensor_config_t *nominal);
 
 /*
  * One filter step: gyro propagation over dt_s (when > 0), the magnetometer
@@ -151,7 +152,7 @@ int diode_cal_start(diode_cal_t *self, const diode_cal_config_t *cfg, const mekf
  * (dt_s < 0 or > the MEKF's max_dt_s). A non-finite covariance after an update
  * marks the filter failed (every later call returns ADCS_ERR_RANGE).
  */
-int diode_cal_step(diode_cal_t *self, const diode_cal_input_t *in);
+ADCS_NODISCARD int diode_cal_step(diode_cal_t *self, const diode_cal_input_t *in);
 
 /* 0..100: the least-advanced parameter's sigma on a log scale from its
  * initial value to the convergence threshold; 0 when not started. */
@@ -166,12 +167,13 @@ int diode_cal_converged(const diode_cal_t *self);
  * current q, bias and 6x6 covariance. Returns ADCS_OK, ADCS_ERR_ARG (NULL, not
  * started), ADCS_ERR_RANGE (failed, or the result does not pass sun_sensor_init()).
  */
-int diode_cal_result(const diode_cal_t *self, sun_sensor_config_t *calibrated, mekf_t *att_out);
+ADCS_NODISCARD int diode_cal_result(const diode_cal_t *self, sun_sensor_config_t *calibrated,
+                                    mekf_t *att_out);
 
 /* Diode j's current normal estimate (unit, body) and its 1-sigma [rad] (the
  * larger tilt sigma) and scale 1-sigma. Returns ADCS_OK or ADCS_ERR_ARG. */
-int diode_cal_diode(const diode_cal_t *self, uint8_t j, float normal_B[3], float *scale,
-                    float *sigma_normal_rad, float *sigma_scale);
+ADCS_NODISCARD int diode_cal_diode(const diode_cal_t *self, uint8_t j, float normal_B[3],
+                                   float *scale, float *sigma_normal_rad, float *sigma_scale);
 
 /* n of (alpha, eps) as above, and its partial derivatives dn/dalpha, dn/deps
  * (either may be NULL). */

@@ -632,6 +632,7 @@ int mag_cal_solve(mag_cal_t *self, mag_cal_params_t *out, mag_cal_report_t *rep)
         rep = &local;
     }
     memset(rep, 0, sizeof *rep);
+    memset(&lm, 0, sizeof lm);
     lm.n = self->cfg.coil_model ? MAG_CAL_N_MAX : MAG_CAL_N_BASE;
     rep->n_params = (uint16_t)lm.n;
     rep->n_samples = self->count;

@@ -43,6 +43,7 @@
 #ifndef ADCS_CALIBRATION_MAG_CAL_H
 #define ADCS_CALIBRATION_MAG_CAL_H
 
+#include "../adcs_check.h"
 #include <stdint.h>
 
 #ifdef __cplusplus
@@ -151,18 +152,19 @@ void mag_cal_reset(mag_cal_t *self);
  * (NULL) or ADCS_ERR_RANGE (min_samples < 2x parameters or > capacity, a
  * tolerance or bound not finite and positive, min_scale >= max_scale, coil
  * model without MAG_CAL_STORE_CURRENTS). Nothing changes on error. */
-int mag_cal_configure(mag_cal_t *self, const mag_cal_config_t *cfg);
+ADCS_NODISCARD int mag_cal_configure(mag_cal_t *self, const mag_cal_config_t *cfg);
 
 /* Drop the samples, keep the configuration. */
 void mag_cal_clear(mag_cal_t *self);
 
 /* Store one sample (coil currents zero). Returns ADCS_OK, ADCS_ERR_ARG (NULL),
  * ADCS_ERR_NONFINITE (NaN/Inf), ADCS_ERR_RANGE when full or bref_nT <= 0. */
-int mag_cal_add(mag_cal_t *self, const float m_B_nT[3], float bref_nT);
+ADCS_NODISCARD int mag_cal_add(mag_cal_t *self, const float m_B_nT[3], float bref_nT);
 
 /* As mag_cal_add() with the coil currents i_A [A] at the sample (stored only
  * when MAG_CAL_STORE_CURRENTS; NULL means zero). */
-int mag_cal_add_currents(mag_cal_t *self, const float m_B_nT[3], float bref_nT, const float i_A[3]);
+ADCS_NODISCARD int mag_cal_add_currents(mag_cal_t *self, const float m_B_nT[3], float bref_nT,
+                                        const float i_A[3]);
 
 uint16_t mag_cal_count(const mag_cal_t *self);
 
@@ -174,7 +176,7 @@ uint16_t mag_cal_count(const mag_cal_t *self);
  * ADCS_ERR_NONFINITE, and *out is untouched. ADCS_ERR_ARG for NULL self/out;
  * rep may be NULL. The samples are kept.
  */
-int mag_cal_solve(mag_cal_t *self, mag_cal_params_t *out, mag_cal_report_t *rep);
+ADCS_NODISCARD int mag_cal_solve(mag_cal_t *self, mag_cal_params_t *out, mag_cal_report_t *rep);
 
 /*
  * The magnitude residual r = |T^-1 (m - beta - K i)| - bref [nT] and, when

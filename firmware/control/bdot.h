@@ -15,6 +15,7 @@
 #ifndef ADCS_CONTROL_BDOT_H
 #define ADCS_CONTROL_BDOT_H
 
+#include "../adcs_check.h"
 #include <stdint.h>
 
 #ifdef __cplusplus
@@ -43,7 +44,7 @@ typedef struct {
  * finite) and clear the filter. Returns ADCS_OK, ADCS_ERR_ARG (NULL),
  * ADCS_ERR_RANGE (bad config; *self untouched).
  */
-int bdot_init(bdot_t *self, const bdot_config_t *cfg);
+ADCS_NODISCARD int bdot_init(bdot_t *self, const bdot_config_t *cfg);
 
 /* Forget the held sample and the derivative (e.g. when detumbling restarts). */
 void bdot_reset(bdot_t *self);
@@ -55,7 +56,7 @@ void bdot_reset(bdot_t *self);
  * derivative exists). Returns ADCS_OK, ADCS_ERR_ARG (NULL self/m_out),
  * ADCS_ERR_RANGE (dt_s negative or non-finite; m_out zeroed).
  */
-int bdot_step(bdot_t *self, const float *b_B_nT, float dt_s, float m_out_Am2[3]);
+ADCS_NODISCARD int bdot_step(bdot_t *self, const float *b_B_nT, float dt_s, float m_out_Am2[3]);
 
 #ifdef __cplusplus
 }

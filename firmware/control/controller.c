@@ -13,6 +13,7 @@
 #include "nadir_point.h"
 #include "sun_point.h"
 #include "../math/constants.h"
+#include "../adcs_check.h"
 
 /* Detumbling gain: the configured k, else Avanzini & Giulietti's k* for the
  * current orbit radius (a 450 km circular orbit until a position is known). */
@@ -140,7 +141,8 @@ static int detumble_command(adcs_t *self, const adcs_stage_in_t *ci, float duty,
     const float k = detumble_gain(self) / duty;
     float m_bdot[3];
     self->bdot.cfg.gain_Nms = k;
-    (void)bdot_step(&self->bdot, ci->mag_ok ? ci->mag_B_nT : NULL, ci->dt_s, m_bdot);
+    /* m_bdot is zeroed on every error return (bdot.h) */
+    ADCS_IGNORE_STATUS(bdot_step(&self->bdot, ci->mag_ok ? ci->mag_B_nT : NULL, ci->dt_s, m_bdot));
     if (c->detumble_law == ADCS_DETUMBLE_BCROSS && ci->rate_ok && ci->field_ok) {
         return bcross_command(k, ci->w_B_rad_s, ci->b_ctrl_B_nT, c->m_max_Am2, m) == 1;
     }

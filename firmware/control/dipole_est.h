@@ -16,6 +16,7 @@
 #ifndef ADCS_CONTROL_DIPOLE_EST_H
 #define ADCS_CONTROL_DIPOLE_EST_H
 
+#include "../adcs_check.h"
 #include <stdint.h>
 
 #ifdef __cplusplus
@@ -55,7 +56,8 @@ void dipole_est_step(dipole_est_t *self, const float J_kg_m2[3], const float w_r
  * whose Cholesky pivots fall below 1e-4 of its largest diagonal element
  * (the field has not turned enough).
  */
-int dipole_est_solve(const dipole_est_t *self, uint16_t min_windows, float m_out_Am2[3]);
+ADCS_NODISCARD int dipole_est_solve(const dipole_est_t *self, uint16_t min_windows,
+                                    float m_out_Am2[3]);
 
 #ifdef __cplusplus
 }

@@ -11,6 +11,8 @@
 #ifndef ADCS_CONTROL_MTQ_H
 #define ADCS_CONTROL_MTQ_H
 
+#include "../adcs_check.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -35,7 +37,7 @@ int mtq_saturate(const float m_Am2[3], const float m_max_Am2[3], float out_Am2[3
  * b_B_nT in nT, tau in N m, m in A m^2. Returns 0, or -1 (out zeroed) for a
  * field weaker than 100 nT or non-finite input.
  */
-int mtq_project(const float b_B_nT[3], const float tau_B_Nm[3], float m_out_Am2[3]);
+ADCS_NODISCARD int mtq_project(const float b_B_nT[3], const float tau_B_Nm[3], float m_out_Am2[3]);
 
 #ifdef __cplusplus
 }

@@ -7,6 +7,7 @@
 #include "../math/att_math.h"
 #include "adcs/status.h"
 #include "../math/constants.h"
+#include "../adcs_check.h"
 
 /* Orthonormal triad (u1, u2, u3) from a primary and a secondary direction: u1 = a/|a|,
  * u2 = unit(a x b), u3 = u1 x u2. Returns -1 when degenerate. */
@@ -162,9 +163,11 @@ int nadir_point_step(point_pd_t *pd, const float q_BN[4], const float omega_BN_B
         for (i = 0; i < 3; i++) {
             nadir_N[i] = -r_N_m[i];
         }
-        (void)att_unit3(nadir_N, nadir_N);
+        /* nonzero by the |r| check above; the face was checked at init */
+        ADCS_IGNORE_STATUS(att_unit3(nadir_N, nadir_N));
         att_quat_rotate(q_BN, nadir_N, nadir_B);
-        (void)att_unit3(nadir_face_B, f);
+        /* nonzero by the |r| check above; the face was checked at init */
+        ADCS_IGNORE_STATUS(att_unit3(nadir_face_B, f));
         *angle_rad = acosf(fminf(1.0f, fmaxf(-1.0f, att_dot3(f, nadir_B))));
     }
     return point_pd_step(pd, e, we, b_B_nT, dt_s, m_out_Am2);

@@ -14,6 +14,7 @@
 #ifndef ADCS_CONTROL_NADIR_POINT_H
 #define ADCS_CONTROL_NADIR_POINT_H
 
+#include "../adcs_check.h"
 #include "point_pd.h"
 
 #ifdef __cplusplus
@@ -26,9 +27,9 @@ extern "C" {
  * n_rad_s and the two faces (any lengths; must not be parallel).
  * Returns 0, or -1 (outputs untouched) for degenerate or non-finite input.
  */
-int nadir_target(const float r_N_m[3], const float h_N[3], float n_rad_s,
-                 const float nadir_face_B[3], const float normal_face_B[3], float q_TN[4],
-                 float omega_TN_N_rad_s[3]);
+ADCS_NODISCARD int nadir_target(const float r_N_m[3], const float h_N[3], float n_rad_s,
+                                const float nadir_face_B[3], const float normal_face_B[3],
+                                float q_TN[4], float omega_TN_N_rad_s[3]);
 
 /*
  * Errors of q_BN, omega_BN_B against the target (header comment).
@@ -69,10 +70,11 @@ float nadir_gg_stiffness(const float r_N_m[3], const float nadir_face_B[3],
  * NULL) receives the angle between nadir_face_B and the estimated nadir.
  * Returns as point_pd_step(), or ADCS_ERR_RANGE for a degenerate target.
  */
-int nadir_point_step(point_pd_t *pd, const float q_BN[4], const float omega_BN_B_rad_s[3],
-                     const float r_N_m[3], const float h_N[3], float n_rad_s,
-                     const float nadir_face_B[3], const float normal_face_B[3],
-                     const float b_B_nT[3], float dt_s, float m_out_Am2[3], float *angle_rad);
+ADCS_NODISCARD int nadir_point_step(point_pd_t *pd, const float q_BN[4],
+                                    const float omega_BN_B_rad_s[3], const float r_N_m[3],
+                                    const float h_N[3], float n_rad_s, const float nadir_face_B[3],
+                                    const float normal_face_B[3], const float b_B_nT[3], float dt_s,
+                                    float m_out_Am2[3], float *angle_rad);
 
 #ifdef __cplusplus
 }

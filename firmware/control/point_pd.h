@@ -28,6 +28,7 @@
 #ifndef ADCS_CONTROL_POINT_PD_H
 #define ADCS_CONTROL_POINT_PD_H
 
+#include "../adcs_check.h"
 #include <stdint.h>
 
 #ifdef __cplusplus
@@ -55,7 +56,7 @@ typedef struct {
 
 /* Copy and check cfg (gains >= 0, zone and clamp >= 0, limits > 0, finite); clear the
  * integral. Returns ADCS_OK, ADCS_ERR_ARG (NULL), ADCS_ERR_RANGE (*self untouched). */
-int point_pd_init(point_pd_t *self, const point_pd_config_t *cfg);
+ADCS_NODISCARD int point_pd_init(point_pd_t *self, const point_pd_config_t *cfg);
 
 /* Zero the integral and the saturation flag (on entering a pointing mode). */
 void point_pd_reset(point_pd_t *self);
@@ -67,8 +68,9 @@ void point_pd_reset(point_pd_t *self);
  * m zeroed, integral kept); ADCS_ERR_RANGE (dt_s < 0, or a field below
  * 100 nT: m zeroed).
  */
-int point_pd_step(point_pd_t *self, const float err_B_rad[3], const float rate_err_B_rad_s[3],
-                  const float b_B_nT[3], float dt_s, float m_out_Am2[3]);
+ADCS_NODISCARD int point_pd_step(point_pd_t *self, const float err_B_rad[3],
+                                 const float rate_err_B_rad_s[3], const float b_B_nT[3], float dt_s,
+                                 float m_out_Am2[3]);
 
 #ifdef __cplusplus
 }

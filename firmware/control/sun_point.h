@@ -10,6 +10,7 @@
 #ifndef ADCS_CONTROL_SUN_POINT_H
 #define ADCS_CONTROL_SUN_POINT_H
 
+#include "../adcs_check.h"
 #include "point_pd.h"
 
 #ifdef __cplusplus
@@ -20,7 +21,7 @@ extern "C" {
  * e [rad] from face_B and sun_B (any lengths, normalised inside).
  * Returns 0, or -1 (e zeroed) for a zero-length or non-finite vector.
  */
-int sun_point_error(const float face_B[3], const float sun_B[3], float err_B_rad[3]);
+ADCS_NODISCARD int sun_point_error(const float face_B[3], const float sun_B[3], float err_B_rad[3]);
 
 /*
  * One sun-pointing step: the estimated attitude q_BN and body rate
@@ -29,9 +30,10 @@ int sun_point_error(const float face_B[3], const float sun_B[3], float err_B_rad
  * [A m^2] and the pointing error angle [rad] (may be NULL).
  * Returns as point_pd_step(), or ADCS_ERR_RANGE for a degenerate face or sun.
  */
-int sun_point_step(point_pd_t *pd, const float q_BN[4], const float omega_BN_B_rad_s[3],
-                   const float sun_N[3], const float face_B[3], const float b_B_nT[3], float dt_s,
-                   float m_out_Am2[3], float *angle_rad);
+ADCS_NODISCARD int sun_point_step(point_pd_t *pd, const float q_BN[4],
+                                  const float omega_BN_B_rad_s[3], const float sun_N[3],
+                                  const float face_B[3], const float b_B_nT[3], float dt_s,
+                                  float m_out_Am2[3], float *angle_rad);
 
 #ifdef __cplusplus
 }

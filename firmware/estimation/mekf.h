@@ -26,6 +26,7 @@
 #ifndef ADCS_ESTIMATION_MEKF_H
 #define ADCS_ESTIMATION_MEKF_H
 
+#include "../adcs_check.h"
 #include <stdint.h>
 
 #ifdef __cplusplus
@@ -75,7 +76,7 @@ void mekf_config_default(mekf_config_t *cfg);
  * counters zero, not initialised.
  * Returns ADCS_OK, ADCS_ERR_ARG for NULL, ADCS_ERR_RANGE for a bad config.
  */
-int mekf_init(mekf_t *f, const mekf_config_t *cfg);
+ADCS_NODISCARD int mekf_init(mekf_t *f, const mekf_config_t *cfg);
 
 /*
  * Set the attitude (e.g. from TRIAD) with its 3x3 attitude-error covariance
@@ -85,7 +86,7 @@ int mekf_init(mekf_t *f, const mekf_config_t *cfg);
  * a zero quaternion, ADCS_ERR_RANGE if P_att is not symmetric positive
  * definite (checked by a Cholesky factorisation). Nothing changes on error.
  */
-int mekf_set_attitude(mekf_t *f, const float q_BN[4], const float P_att[9]);
+ADCS_NODISCARD int mekf_set_attitude(mekf_t *f, const float q_BN[4], const float P_att[9]);
 
 /* Clear the per-step bits of est_flags and fault_flags (call once per step). */
 void mekf_clear_step_flags(mekf_t *f);
@@ -105,7 +106,7 @@ void mekf_reset_covariance(mekf_t *f);
  * for persistent gate rejection also reinit_request (the attitude itself is
  * suspect, so the caller should re-run TRIAD). Returns 1 if it reset, else 0.
  */
-int mekf_check_health(mekf_t *f);
+ADCS_NODISCARD int mekf_check_health(mekf_t *f);
 
 /*
  * Gyro propagation over dt_s with the measured rate gyro_B_rad_s
@@ -114,7 +115,7 @@ int mekf_check_health(mekf_t *f);
  * ADCS_ADCS_FAULT_NONFINITE_INPUT raised, state untouched), ADCS_ERR_RANGE for dt <= 0 or >
  * max_dt_s.
  */
-int mekf_propagate(mekf_t *f, const float gyro_B_rad_s[3], float dt_s);
+ADCS_NODISCARD int mekf_propagate(mekf_t *f, const float gyro_B_rad_s[3], float dt_s);
 
 /*
  * The discrete error-state transition matrix Phi and process noise Q of one
@@ -143,8 +144,9 @@ typedef enum {
  * *result), ADCS_ERR_ARG for NULL f/meas/ref, ADCS_ERR_NONFINITE for NaN/Inf,
  * ADCS_ERR_RANGE for a zero-length vector or sigma <= 0.
  */
-int mekf_vector_update(mekf_t *f, const float meas_B[3], const float ref_N[3], float sigma_rad,
-                       uint16_t used_flag, uint16_t gated_flag, mekf_update_result_t *result);
+ADCS_NODISCARD int mekf_vector_update(mekf_t *f, const float meas_B[3], const float ref_N[3],
+                                      float sigma_rad, uint16_t used_flag, uint16_t gated_flag,
+                                      mekf_update_result_t *result);
 
 /*
  * Magnetometer update (mekf_mag_update.c): mag_B = measured field (any unit,
@@ -152,16 +154,16 @@ int mekf_vector_update(mekf_t *f, const float meas_B[3], const float ref_N[3], f
  * 1-sigma of the measured direction. Raises ADCS_EST_FLAGS_MAG_USED or
  * ADCS_EST_FLAGS_MAG_GATED. Returns as mekf_vector_update().
  */
-int mekf_mag_update(mekf_t *f, const float mag_B[3], const float b_N[3], float sigma_rad,
-                    mekf_update_result_t *result);
+ADCS_NODISCARD int mekf_mag_update(mekf_t *f, const float mag_B[3], const float b_N[3],
+                                   float sigma_rad, mekf_update_result_t *result);
 
 /*
  * Sun update (mekf_sun_update.c): sun_B = measured sun direction, sun_N =
  * reference, sigma_rad its angular 1-sigma. Raises ADCS_EST_FLAGS_SUN_USED or
  * ADCS_EST_FLAGS_SUN_GATED. Returns as mekf_vector_update().
  */
-int mekf_sun_update(mekf_t *f, const float sun_B[3], const float sun_N[3], float sigma_rad,
-                    mekf_update_result_t *result);
+ADCS_NODISCARD int mekf_sun_update(mekf_t *f, const float sun_B[3], const float sun_N[3],
+                                   float sigma_rad, mekf_update_result_t *result);
 
 /*
  * The linearised unit-vector model used by the updates: predicted body
@@ -171,8 +173,8 @@ int mekf_sun_update(mekf_t *f, const float sun_B[3], const float sun_N[3], float
  * to the error state (row-major 2x6). Returns ADCS_OK or ADCS_ERR_RANGE for
  * a zero-length reference.
  */
-int mekf_vector_model(const float q_BN[4], const float ref_N[3], float pred_B[3], float t1[3],
-                      float t2[3], float H[2 * MEKF_N]);
+ADCS_NODISCARD int mekf_vector_model(const float q_BN[4], const float ref_N[3], float pred_B[3],
+                                     float t1[3], float t2[3], float H[2 * MEKF_N]);
 
 #ifdef __cplusplus
 }

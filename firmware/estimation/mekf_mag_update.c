@@ -29,6 +29,7 @@
 #include "../math/att_math.h"
 #include "../math/kalman.h"
 #include "mekf.h"
+#include "../adcs_check.h"
 
 int mekf_vector_model(const float q_BN[4], const float ref_N[3], float pred_B[3], float t1[3],
                       float t2[3], float H[2 * MEKF_N])
@@ -135,20 +136,25 @@ int mekf_vector_update(mekf_t *f, const float meas_B[3], const float ref_N[3], f
         res = MEKF_UPDATE_GATED;
     } else {
         float dx[MEKF_N] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
-        /* Two sequential scalar updates (math/kalman.h); r > 0 makes each innovation
-         * variance positive for a positive semi-definite P. */
-        (void)kf_joseph_scalar_update(&f->P[0][0], MEKF_N, MEKF_N, &H[0], z[0], r, dx);
-        (void)kf_joseph_scalar_update(&f->P[0][0], MEKF_N, MEKF_N, &H[MEKF_N], z[1], r, dx);
-        apply_error(f, dx);
-        f->consecutive_gated = 0u;
-        f->n_updates++;
-        f->est_flags |= used_flag;
-        res = MEKF_UPDATE_APPLIED;
+        /* Two sequential scalar updates (math/kalman.h). r > 0 makes each innovation
+         * variance positive while P is positive semi-definite; a refused one means P is
+         * not, and the step is not applied (the health check below judges P). */
+        if (kf_joseph_scalar_update(&f->P[0][0], MEKF_N, MEKF_N, &H[0], z[0], r, dx) == 0 &&
+            kf_joseph_scalar_update(&f->P[0][0], MEKF_N, MEKF_N, &H[MEKF_N], z[1], r, dx) == 0) {
+            apply_error(f, dx);
+            f->consecutive_gated = 0u;
+            f->n_updates++;
+            f->est_flags |= used_flag;
+            res = MEKF_UPDATE_APPLIED;
+        } else {
+            res = MEKF_UPDATE_DEGENERATE;
+        }
     }
     if (result != NULL) {
         *result = res;
     }
-    (void)mekf_check_health(f);
+    /* its verdict is in fault_flags */
+    ADCS_IGNORE_STATUS(mekf_check_health(f));
     return ADCS_OK;
 }
 

@@ -19,6 +19,7 @@
 #include "adcs/status.h"
 #include "../math/att_math.h"
 #include "mekf.h"
+#include "../adcs_check.h"
 
 void mekf_transition(const float omega_B_rad_s[3], float dt_s, float sigma_v, float sigma_u,
                      float Phi[MEKF_N * MEKF_N], float Q[MEKF_N * MEKF_N])
@@ -139,6 +140,7 @@ int mekf_propagate(mekf_t *f, const float gyro_B_rad_s[3], float dt_s)
             f->P[j][i] = s;
         }
     }
-    (void)mekf_check_health(f);
+    /* its verdict is in fault_flags */
+    ADCS_IGNORE_STATUS(mekf_check_health(f));
     return ADCS_OK;
 }

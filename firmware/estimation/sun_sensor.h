@@ -12,6 +12,7 @@
 #ifndef ADCS_ESTIMATION_SUN_SENSOR_H
 #define ADCS_ESTIMATION_SUN_SENSOR_H
 
+#include "../adcs_check.h"
 #include <stdint.h>
 
 #ifdef __cplusplus
@@ -75,7 +76,7 @@ void sun_sensor_config_default(sun_sensor_config_t *cfg);
  * 0 <= eclipse_enter < eclipse_exit, max_condition >= 1. Not eclipsed.
  * Returns ADCS_OK, ADCS_ERR_ARG (NULL), ADCS_ERR_RANGE (bad calibration).
  */
-int sun_sensor_init(sun_sensor_t *s, const sun_sensor_config_t *cfg);
+ADCS_NODISCARD int sun_sensor_init(sun_sensor_t *s, const sun_sensor_config_t *cfg);
 
 /*
  * One solution from n currents (current_uA[j] used when j < n, j < n_diodes
@@ -83,8 +84,8 @@ int sun_sensor_init(sun_sensor_t *s, const sun_sensor_config_t *cfg);
  * Updates the eclipse hysteresis (unchanged when no reading is valid).
  * Returns ADCS_OK (see res->quality), ADCS_ERR_ARG for NULL pointers.
  */
-int sun_sensor_solve(sun_sensor_t *s, const float *current_uA, uint8_t n, uint8_t valid_mask,
-                     sun_sensor_result_t *res);
+ADCS_NODISCARD int sun_sensor_solve(sun_sensor_t *s, const float *current_uA, uint8_t n,
+                                    uint8_t valid_mask, sun_sensor_result_t *res);
 
 /*
  * The same with an extra 1-sigma per reading, extra_sigma_rel[j] as a fraction of C_j
@@ -92,8 +93,9 @@ int sun_sensor_solve(sun_sensor_t *s, const float *current_uA, uint8_t n, uint8_
  * the direction sigma uses sqrt(noise_rel^2 + e^2), e the largest extra sigma of the lit
  * diodes, in place of noise_rel.
  */
-int sun_sensor_solve_sigma(sun_sensor_t *s, const float *current_uA, uint8_t n, uint8_t valid_mask,
-                           const float *extra_sigma_rel, sun_sensor_result_t *res);
+ADCS_NODISCARD int sun_sensor_solve_sigma(sun_sensor_t *s, const float *current_uA, uint8_t n,
+                                          uint8_t valid_mask, const float *extra_sigma_rel,
+                                          sun_sensor_result_t *res);
 
 #ifdef __cplusplus
 }

@@ -6,6 +6,7 @@
 
 #include "adcs/status.h"
 #include "../math/att_math.h"
+#include "../adcs_check.h"
 
 /* Orthonormal triad [t1 t2 t3] (as columns of m) from u (anchor) and v. */
 static int triad_frame(const float u[3], const float v[3], float min_sin, float m[9])
@@ -18,7 +19,8 @@ static int triad_frame(const float u[3], const float v[3], float min_sin, float 
     if (!(att_norm3(t2) >= min_sin)) {
         return -1;
     }
-    (void)att_unit3(t2, t2);
+    /* the vectors passed the separation check above */
+    ADCS_IGNORE_STATUS(att_unit3(t2, t2));
     att_cross3(t1, t2, t3);
     m[0] = t1[0];
     m[1] = t2[0];
@@ -72,8 +74,10 @@ int triad_solve(const float b1_B[3], const float r1_N[3], float sigma1_rad, cons
     att_dcm_to_quat(r, q_BN);
 
     /* Covariance (triad.h): in body axes, with unit b1, b2. */
-    (void)att_unit3(b1_B, b1);
-    (void)att_unit3(b2_B, b2);
+    /* the vectors passed the separation check above */
+    ADCS_IGNORE_STATUS(att_unit3(b1_B, b1));
+    /* the vectors passed the separation check above */
+    ADCS_IGNORE_STATUS(att_unit3(b2_B, b2));
     att_cross3(b1, b2, x);
     c2 = att_dot3(x, x);
     d = att_dot3(b1, b2);

@@ -6,6 +6,8 @@
 #ifndef ADCS_ESTIMATION_TRIAD_H
 #define ADCS_ESTIMATION_TRIAD_H
 
+#include "../adcs_check.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -27,9 +29,9 @@ extern "C" {
  * ADCS_ERR_RANGE for zero-length or near-parallel vectors or a sigma <= 0.
  * Outputs are written only on success.
  */
-int triad_solve(const float b1_B[3], const float r1_N[3], float sigma1_rad, const float b2_B[3],
-                const float r2_N[3], float sigma2_rad, float min_sep_rad, float q_BN[4],
-                float P_att[9]);
+ADCS_NODISCARD int triad_solve(const float b1_B[3], const float r1_N[3], float sigma1_rad,
+                               const float b2_B[3], const float r2_N[3], float sigma2_rad,
+                               float min_sep_rad, float q_BN[4], float P_att[9]);
 
 #ifdef __cplusplus
 }

@@ -1,5 +1,6 @@
 /* Float32 vector and quaternion helpers; conventions in att_math.h. */
 #include "att_math.h"
+#include "../adcs_check.h"
 
 #include <math.h>
 
@@ -155,7 +156,8 @@ void att_dcm_to_quat(const float r[9], float q[4])
         q[2] = (r[5] + r[7]) / s;
         q[3] = 0.25f * s;
     }
-    (void)att_quat_normalize(q);
+    /* |q| >= 1/2 by the largest-pivot choice */
+    ADCS_IGNORE_STATUS(att_quat_normalize(q));
 }
 
 void att_err_quat(const float dtheta[3], float dq[4])

@@ -10,6 +10,8 @@
 #ifndef ADCS_MATH_ATT_MATH_H
 #define ADCS_MATH_ATT_MATH_H
 
+#include "../adcs_check.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -21,7 +23,7 @@ float att_dot3(const float a[3], const float b[3]);
 void att_cross3(const float a[3], const float b[3], float out[3]);
 float att_norm3(const float a[3]);
 /* out = a / |a|. Returns 0, or -1 (out untouched) if |a| is zero, tiny or non-finite. */
-int att_unit3(const float a[3], float out[3]);
+ADCS_NODISCARD int att_unit3(const float a[3], float out[3]);
 /* out = m v for a row-major 3x3 m; out must not alias v. */
 void att_mat3_vec(const float m[9], const float v[3], float out[3]);
 /* adj = adjugate of the row-major 3x3 m (transposed cofactors, so m adj = det(m) I);
@@ -32,7 +34,7 @@ float att_mat3_adjugate(const float m[9], float adj[9]);
 /* out = p (x) q (Hamilton); out may alias p or q. */
 void att_quat_mul(const float p[4], const float q[4], float out[4]);
 /* q /= |q| with the scalar made non-negative. Returns 0, or -1 if |q| is zero or non-finite. */
-int att_quat_normalize(float q[4]);
+ADCS_NODISCARD int att_quat_normalize(float q[4]);
 /* R(q), row-major: v_B = R(q_BN) v_N for a unit q. */
 void att_quat_to_dcm(const float q[4], float r[9]);
 /* out = R(q) v; out must not alias v. */

@@ -10,6 +10,8 @@
 #ifndef ADCS_MATH_KALMAN_H
 #define ADCS_MATH_KALMAN_H
 
+#include "../adcs_check.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -25,8 +27,8 @@ extern "C" {
  * Returns 0; -1 (P and dx untouched) when the innovation variance h^T P h + r is not
  * positive and finite, or n is out of range.
  */
-int kf_joseph_scalar_update(float *P, int n, int stride, const float *h, float z, float r,
-                            float *dx);
+ADCS_NODISCARD int kf_joseph_scalar_update(float *P, int n, int stride, const float *h, float z,
+                                           float r, float *dx);
 
 #ifdef __cplusplus
 }

@@ -5,6 +5,8 @@
 #ifndef ADCS_MATH_LINALG_H
 #define ADCS_MATH_LINALG_H
 
+#include "../adcs_check.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -17,7 +19,7 @@ extern "C" {
  * Returns 0, or -1 when a pivot is not positive and finite (a then partly
  * overwritten) or n is out of range.
  */
-int cal_cholesky(float *a, int n);
+ADCS_NODISCARD int cal_cholesky(float *a, int n);
 
 /* Solve L L^T x = b with the factor of cal_cholesky(); x may alias b. */
 void cal_cholesky_solve(const float *l, int n, const float *b, float *x);
@@ -27,7 +29,7 @@ void cal_cholesky_solve(const float *l, int n, const float *b, float *x);
  * (Golub & Van Loan 2013, sec. 8.5); a is destroyed. eig receives them in
  * no particular order. Returns 0, or -1 for a bad n or non-finite input.
  */
-int cal_sym_eigenvalues(float *a, int n, float *eig);
+ADCS_NODISCARD int cal_sym_eigenvalues(float *a, int n, float *eig);
 
 /*
  * Condition number lambda_max / lambda_min of the symmetric positive

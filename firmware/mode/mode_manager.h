@@ -23,6 +23,7 @@
 #ifndef ADCS_MODE_MODE_MANAGER_H
 #define ADCS_MODE_MODE_MANAGER_H
 
+#include "../adcs_check.h"
 #include <stdint.h>
 
 #include "adcs/messages.h"
@@ -79,10 +80,10 @@ void mode_config_default(mode_config_t *cfg);
 /* Check cfg: thresholds finite and > 0, exit < enter for rates, enter < exit for sigmas,
  * dwell times >= 0, point_mode one of SUN_POINT, NADIR_POINT, ESTIMATE, flags 0/1.
  * Returns ADCS_OK or ADCS_ERR_RANGE (ADCS_ERR_ARG for NULL). */
-int mode_config_check(const mode_config_t *cfg);
+ADCS_NODISCARD int mode_config_check(const mode_config_t *cfg);
 
 /* Start in BOOT with cfg (checked). Returns as mode_config_check(). */
-int mode_init(mode_manager_t *self, const mode_config_t *cfg);
+ADCS_NODISCARD int mode_init(mode_manager_t *self, const mode_config_t *cfg);
 
 /*
  * One step: update the dwell timers from *in and apply the first transition

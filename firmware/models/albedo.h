@@ -29,6 +29,7 @@
 #ifndef ADCS_MODELS_ALBEDO_H
 #define ADCS_MODELS_ALBEDO_H
 
+#include "../adcs_check.h"
 #include <stdint.h>
 
 #ifdef __cplusplus
@@ -61,8 +62,9 @@ void adcs_albedo_config_default(adcs_albedo_config_t *cfg);
  * ADCS_ERR_NONFINITE for a NaN/Inf input; ADCS_ERR_RANGE for a bad configuration, a zero
  * sun vector or |r| not in (R, 1e8 m). On an error A is zeroed (when not NULL).
  */
-int adcs_albedo_vectors(const adcs_albedo_config_t *cfg, const float r_m[3], const float sun[3],
-                        const float normals[][3], uint8_t n_diodes, float A[][3]);
+ADCS_NODISCARD int adcs_albedo_vectors(const adcs_albedo_config_t *cfg, const float r_m[3],
+                                       const float sun[3], const float normals[][3],
+                                       uint8_t n_diodes, float A[][3]);
 
 #ifdef __cplusplus
 }

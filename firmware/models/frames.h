@@ -9,6 +9,7 @@
 #ifndef ADCS_MODELS_FRAMES_H
 #define ADCS_MODELS_FRAMES_H
 
+#include "../adcs_check.h"
 #include <stdint.h>
 
 #ifdef __cplusplus
@@ -40,7 +41,7 @@ typedef struct {
  * Returns ADCS_OK; ADCS_ERR_ARG if tt is NULL; ADCS_ERR_RANGE outside
  * [ADCS_FRAMES_T_MIN_US, ADCS_FRAMES_T_MAX_US] (tt left unchanged).
  */
-int adcs_time_tt(uint64_t t_us, adcs_tt_t *tt);
+ADCS_NODISCARD int adcs_time_tt(uint64_t t_us, adcs_tt_t *tt);
 
 /* Earth rotation angle (IERS 2010 eq. 5.15) at UTC t_us with UT1 = UTC, in units of
  * 2^-64 turn (wraps exactly once per turn); defined for every t_us. */

@@ -7,6 +7,7 @@
 #ifndef ADCS_MODELS_MODELS_H
 #define ADCS_MODELS_MODELS_H
 
+#include "../adcs_check.h"
 #include <stdint.h>
 
 #ifdef __cplusplus
@@ -36,7 +37,7 @@ typedef struct {
  * ADCS_ERR_RANGE for a position or time outside the models' domain (then *out
  * is left unchanged).
  */
-int adcs_models_eval(uint64_t t_us, const float r_E_m[3], adcs_models_out_t *out);
+ADCS_NODISCARD int adcs_models_eval(uint64_t t_us, const float r_E_m[3], adcs_models_out_t *out);
 
 #ifdef __cplusplus
 }

@@ -84,7 +84,7 @@ static void test_bcross(void **state)
     assert_true(att_dot3(t, w) < 0.0f);
     {
         float bu[3], wp[3];
-        (void)att_unit3(b, bu);
+        ADCS_IGNORE_STATUS(att_unit3(b, bu));
         for (i = 0; i < 3; i++) {
             wp[i] = w[i] - att_dot3(w, bu) * bu[i];
             assert_true(fabsf(t[i] + k * wp[i]) < 1e-3f * k * att_norm3(wp));
@@ -140,17 +140,17 @@ static void test_bdot_filtered_derivative(void **state)
     b[0] = 30000.0f;
     b[1] = 0.0f;
     b[2] = 0.0f;
-    (void)bdot_step(&d, b, 1.0f, m);
-    (void)bdot_step(&d, b, 1.0f, m); /* derivative 0 */
+    ADCS_IGNORE_STATUS(bdot_step(&d, b, 1.0f, m));
+    ADCS_IGNORE_STATUS(bdot_step(&d, b, 1.0f, m)); /* derivative 0 */
     b[1] = 1000.0f;
-    (void)bdot_step(&d, b, 1.0f, m);
+    ADCS_IGNORE_STATUS(bdot_step(&d, b, 1.0f, m));
     assert_true(fabsf(d.dbdt_nT_s[1] - 1000.0f * (1.0f - expf(-0.2f))) < 0.1f);
     /* a missing sample (coils on) is skipped: the next difference spans 2 s */
-    (void)bdot_step(&d, NULL, 1.0f, m);
+    ADCS_IGNORE_STATUS(bdot_step(&d, NULL, 1.0f, m));
     assert_true(d.since_prev_s == 1.0f);
     /* a gap beyond max_gap_s restarts the filter */
     for (k = 0; k < 11; k++) {
-        (void)bdot_step(&d, NULL, 1.0f, m);
+        ADCS_IGNORE_STATUS(bdot_step(&d, NULL, 1.0f, m));
     }
     assert_int_equal(d.have_deriv, 0u);
     assert_int_equal(bdot_step(&d, b, -1.0f, m), ADCS_ERR_RANGE);
@@ -164,7 +164,7 @@ static void quat_step(float q[4], const float w[3], float dt)
     float dq[4] = {1.0f, -0.5f * w[0] * dt, -0.5f * w[1] * dt, -0.5f * w[2] * dt}, o[4];
     att_quat_mul(dq, q, o);
     memcpy(q, o, sizeof o);
-    (void)att_quat_normalize(q);
+    ADCS_IGNORE_STATUS(att_quat_normalize(q));
 }
 
 static void body_step(float q[4], float w[3], const float tau[3], float dt)
@@ -188,7 +188,7 @@ static void test_sun_point_sign(void **state)
     const float b[3] = {0.0f, 0.0f, 30000.0f};
     int k;
     (void)state;
-    (void)att_quat_normalize(q);
+    ADCS_IGNORE_STATUS(att_quat_normalize(q));
     assert_int_equal(point_pd_init(&pd, &c), ADCS_OK);
     for (k = 0; k < 3000; k++) {
         assert_int_equal(sun_point_step(&pd, q, w, sun_N, face, b, 1.0f, m, &ang), ADCS_OK);
@@ -216,7 +216,7 @@ static void test_nadir_point_sign(void **state)
     float q_TN[4], w_TN[3], e[3], we[3];
     int k;
     (void)state;
-    (void)att_quat_normalize(q);
+    ADCS_IGNORE_STATUS(att_quat_normalize(q));
     assert_int_equal(point_pd_init(&pd, &c), ADCS_OK);
     for (k = 0; k < 4000; k++) {
         const float u = n * (float)k;
@@ -256,16 +256,16 @@ static void test_anti_windup(void **state)
     assert_true(fabsf(pd.integ_rad_s[0] - 5.0f) < 1e-6f);
     /* outside the zone: frozen */
     point_pd_reset(&pd);
-    (void)point_pd_step(&pd, e_big, zero, b, 1.0f, m);
+    ADCS_IGNORE_STATUS(point_pd_step(&pd, e_big, zero, b, 1.0f, m));
     assert_true(pd.integ_rad_s[0] == 0.0f);
     /* saturated: frozen on the next step */
     c.kp_Nm_rad = 1.0f;
     assert_int_equal(point_pd_init(&pd, &c), ADCS_OK);
-    (void)point_pd_step(&pd, e_small, zero, b, 1.0f, m);
+    ADCS_IGNORE_STATUS(point_pd_step(&pd, e_small, zero, b, 1.0f, m));
     assert_int_equal(pd.saturated, 1u);
     {
         const float before = pd.integ_rad_s[0];
-        (void)point_pd_step(&pd, e_small, zero, b, 1.0f, m);
+        ADCS_IGNORE_STATUS(point_pd_step(&pd, e_small, zero, b, 1.0f, m));
         assert_true(pd.integ_rad_s[0] == before);
     }
     assert_int_equal(point_pd_step(&pd, (const float[3]){NAN, 0.0f, 0.0f}, zero, b, 1.0f, m),
@@ -506,7 +506,7 @@ static float np_run(const np_orbit_t *o, const float e0_deg[3], const float w0_d
         for (i = 0; i < 7; i++) {
             x[i] += (k1[i] + 2.0f * k2[i] + 2.0f * k3[i] + k4[i]) / 6.0f;
         }
-        (void)att_quat_normalize(x);
+        ADCS_IGNORE_STATUS(att_quat_normalize(x));
         if (t > t_end - 2.0f * period) {
             const float d = ang * 57.29577951f;
             sum2 += d * d;

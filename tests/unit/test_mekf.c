@@ -92,7 +92,7 @@ static void test_propagation_sign(void **state)
     f.q_BN[1] = 0.2f;
     f.q_BN[2] = -0.4f;
     f.q_BN[3] = 0.4f;
-    (void)att_quat_normalize(f.q_BN);
+    ADCS_IGNORE_STATUS(att_quat_normalize(f.q_BN));
     att_quat_rotate(f.q_BN, vN, v0);
     assert_int_equal(mekf_propagate(&f, w, dt), ADCS_OK);
     att_quat_rotate(f.q_BN, vN, v1);

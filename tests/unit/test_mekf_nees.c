@@ -253,9 +253,9 @@ static void test_accuracy_bmx160(void **state)
                 }
                 continue;
             }
-            (void)mekf_mag_update(&f, mB, bNf, msig, NULL);
+            ADCS_IGNORE_STATUS(mekf_mag_update(&f, mB, bNf, msig, NULL));
             if (sr.quality == SUN_QUALITY_GOOD) {
-                (void)mekf_sun_update(&f, sr.sun_B, sNf, sr.sigma_rad, NULL);
+                ADCS_IGNORE_STATUS(mekf_sun_update(&f, sr.sun_B, sNf, sr.sigma_rad, NULL));
             }
             if (sim.t_s - t_init < ACC_SETTLE_S) {
                 continue;
