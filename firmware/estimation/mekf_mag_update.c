@@ -74,13 +74,35 @@ static void apply_error(mekf_t *f, const float dx[MEKF_N])
     f->bias_B_rad_s[2] += dx[5];
 }
 
+/* Innovation covariance S = H P H^T + r I_2 (attitude block; H has no bias part) and the
+ * chi-square statistic nis = z^T S^-1 z (2 dof; Bar-Shalom, Li & Kirubarajan 2001,
+ * sec. 5.4). Returns 0, or -1 when S is not positive definite and finite. */
+static int innovation_nis(const mekf_t *f, const float H[2 * MEKF_N], const float z[2], float r,
+                          float *nis)
+{
+    float S00 = r, S01 = 0.0f, S11 = r, det;
+    int i, j;
+    for (i = 0; i < 3; i++) {
+        for (j = 0; j < 3; j++) {
+            S00 += H[i] * f->P[i][j] * H[j];
+            S01 += H[i] * f->P[i][j] * H[MEKF_N + j];
+            S11 += H[MEKF_N + i] * f->P[i][j] * H[MEKF_N + j];
+        }
+    }
+    det = S00 * S11 - S01 * S01;
+    if (!(det > 0.0f) || !isfinite(det)) {
+        return -1;
+    }
+    *nis = (S11 * z[0] * z[0] - 2.0f * S01 * z[0] * z[1] + S00 * z[1] * z[1]) / det;
+    return 0;
+}
+
 int mekf_vector_update(mekf_t *f, const float meas_B[3], const float ref_N[3], float sigma_rad,
                        uint16_t used_flag, uint16_t gated_flag, mekf_update_result_t *result)
 {
     float pred[3], t1[3], t2[3], H[2 * MEKF_N], m[3], z[2];
-    float S00, S01, S11, det, nis, r;
+    float nis, r;
     mekf_update_result_t res;
-    int i, j;
 
     if (result != NULL) {
         *result = MEKF_UPDATE_DEGENERATE;
@@ -104,23 +126,9 @@ int mekf_vector_update(mekf_t *f, const float meas_B[3], const float ref_N[3], f
     z[0] = att_dot3(t1, m);
     z[1] = att_dot3(t2, m);
 
-    /* Innovation covariance S = H P H^T + r I_2 and the chi-square statistic
-     * nis = z^T S^-1 z (2 dof; Bar-Shalom, Li & Kirubarajan 2001, sec. 5.4). */
-    S00 = r;
-    S01 = 0.0f;
-    S11 = r;
-    for (i = 0; i < 3; i++) {
-        for (j = 0; j < 3; j++) {
-            S00 += H[i] * f->P[i][j] * H[j];
-            S01 += H[i] * f->P[i][j] * H[MEKF_N + j];
-            S11 += H[MEKF_N + i] * f->P[i][j] * H[MEKF_N + j];
-        }
-    }
-    det = S00 * S11 - S01 * S01;
-    if (!(det > 0.0f) || !isfinite(det)) {
+    if (innovation_nis(f, H, z, r, &nis) != 0) {
         return ADCS_ERR_RANGE;
     }
-    nis = (S11 * z[0] * z[0] - 2.0f * S01 * z[0] * z[1] + S00 * z[1] * z[1]) / det;
     if (att_dot3(m, pred) <= 0.0f) {
         /* More than 90 deg off: the tangent projection folds back, so the
          * statistic would understate the error. Always an outlier. */
