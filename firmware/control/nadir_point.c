@@ -163,10 +163,9 @@ int nadir_point_step(point_pd_t *pd, const float q_BN[4], const float omega_BN_B
         for (i = 0; i < 3; i++) {
             nadir_N[i] = -r_N_m[i];
         }
-        /* nonzero by the |r| check above; the face was checked at init */
+        /* r and the faces passed nadir_target() above, which normalises them */
         ADCS_IGNORE_STATUS(att_unit3(nadir_N, nadir_N));
         att_quat_rotate(q_BN, nadir_N, nadir_B);
-        /* nonzero by the |r| check above; the face was checked at init */
         ADCS_IGNORE_STATUS(att_unit3(nadir_face_B, f));
         *angle_rad = acosf(fminf(1.0f, fmaxf(-1.0f, att_dot3(f, nadir_B))));
     }

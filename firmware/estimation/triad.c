@@ -19,7 +19,7 @@ static int triad_frame(const float u[3], const float v[3], float min_sin, float 
     if (!(att_norm3(t2) >= min_sin)) {
         return -1;
     }
-    /* the vectors passed the separation check above */
+    /* |t2| >= min_sin > 0 was checked above */
     ADCS_IGNORE_STATUS(att_unit3(t2, t2));
     att_cross3(t1, t2, t3);
     m[0] = t1[0];
@@ -34,14 +34,11 @@ static int triad_frame(const float u[3], const float v[3], float min_sin, float 
     return 0;
 }
 
-int triad_solve(const float b1_B[3], const float r1_N[3], float sigma1_rad, const float b2_B[3],
-                const float r2_N[3], float sigma2_rad, float min_sep_rad, float q_BN[4],
-                float P_att[9])
+/* The argument checks of triad_solve (triad.h): ADCS_OK, ADCS_ERR_ARG, _NONFINITE or _RANGE. */
+static int triad_args(const float b1_B[3], const float r1_N[3], float sigma1_rad,
+                      const float b2_B[3], const float r2_N[3], float sigma2_rad, float min_sep_rad,
+                      const float q_BN[4], const float P_att[9])
 {
-    float mb[9], mn[9], r[9], b1[3], b2[3], x[3];
-    float min_sin, s1, s2, d, c2;
-    int i, j, k;
-
     if (b1_B == NULL || r1_N == NULL || b2_B == NULL || r2_N == NULL || q_BN == NULL ||
         P_att == NULL) {
         return ADCS_ERR_ARG;
@@ -53,6 +50,43 @@ int triad_solve(const float b1_B[3], const float r1_N[3], float sigma1_rad, cons
     }
     if (!(sigma1_rad > 0.0f) || !(sigma2_rad > 0.0f) || !(min_sep_rad >= 0.0f)) {
         return ADCS_ERR_RANGE;
+    }
+    return ADCS_OK;
+}
+
+/* Covariance (triad.h): in body axes, with unit b1, b2 (both passed triad_frame()). */
+static void triad_covariance(const float b1_B[3], const float b2_B[3], float sigma1_rad,
+                             float sigma2_rad, float P_att[9])
+{
+    float b1[3], b2[3], x[3], s1, s2, d, c2;
+    int i, j;
+    /* nonzero and apart: both passed triad_frame() */
+    ADCS_IGNORE_STATUS(att_unit3(b1_B, b1));
+    ADCS_IGNORE_STATUS(att_unit3(b2_B, b2));
+    att_cross3(b1, b2, x);
+    c2 = att_dot3(x, x);
+    d = att_dot3(b1, b2);
+    s1 = sigma1_rad * sigma1_rad;
+    s2 = sigma2_rad * sigma2_rad;
+    for (i = 0; i < 3; i++) {
+        for (j = 0; j < 3; j++) {
+            float v = (s2 - s1) * b1[i] * b1[j] + s1 * d * (b1[i] * b2[j] + b2[i] * b1[j]);
+            P_att[3 * i + j] = v / c2 + ((i == j) ? s1 : 0.0f);
+        }
+    }
+}
+
+int triad_solve(const float b1_B[3], const float r1_N[3], float sigma1_rad, const float b2_B[3],
+                const float r2_N[3], float sigma2_rad, float min_sep_rad, float q_BN[4],
+                float P_att[9])
+{
+    float mb[9], mn[9], r[9], min_sin;
+    int i, j, k;
+    const int rc =
+        triad_args(b1_B, r1_N, sigma1_rad, b2_B, r2_N, sigma2_rad, min_sep_rad, q_BN, P_att);
+
+    if (rc != ADCS_OK) {
+        return rc;
     }
     min_sin = sinf(fminf(min_sep_rad, 1.5707963f));
     if (min_sin < 1e-6f) {
@@ -72,22 +106,6 @@ int triad_solve(const float b1_B[3], const float r1_N[3], float sigma1_rad, cons
         }
     }
     att_dcm_to_quat(r, q_BN);
-
-    /* Covariance (triad.h): in body axes, with unit b1, b2. */
-    /* the vectors passed the separation check above */
-    ADCS_IGNORE_STATUS(att_unit3(b1_B, b1));
-    /* the vectors passed the separation check above */
-    ADCS_IGNORE_STATUS(att_unit3(b2_B, b2));
-    att_cross3(b1, b2, x);
-    c2 = att_dot3(x, x);
-    d = att_dot3(b1, b2);
-    s1 = sigma1_rad * sigma1_rad;
-    s2 = sigma2_rad * sigma2_rad;
-    for (i = 0; i < 3; i++) {
-        for (j = 0; j < 3; j++) {
-            float v = (s2 - s1) * b1[i] * b1[j] + s1 * d * (b1[i] * b2[j] + b2[i] * b1[j]);
-            P_att[3 * i + j] = v / c2 + ((i == j) ? s1 : 0.0f);
-        }
-    }
+    triad_covariance(b1_B, b2_B, sigma1_rad, sigma2_rad, P_att);
     return ADCS_OK;
 }
