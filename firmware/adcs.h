@@ -21,6 +21,7 @@
 #ifndef ADCS_ADCS_H
 #define ADCS_ADCS_H
 
+#include "adcs_check.h"
 #include <stdint.h>
 
 #include "adcs/messages.h"
@@ -30,6 +31,7 @@
 #include "control/dipole_est.h"
 #include "control/point_pd.h"
 #include "estimation/mekf.h"
+#include "estimation/orbit_normal.h"
 #include "estimation/sun_sensor.h"
 #include "mode/mode_manager.h"
 #include "models/albedo.h"
@@ -143,6 +145,19 @@ typedef struct {
     adcs_actuator_command_t actuator; /* coil command of this step (see top of file) */
 } adcs_output_t;
 
+/* Sensor and fault bookkeeping of the step (docs/control.md, "Faults"). */
+typedef struct {
+    uint32_t sensor_rejected;    /* [-] readings rejected as NaN/Inf since init */
+    uint32_t no_reference_steps; /* [-] steps without reference vectors (no GPS or model error) */
+    uint32_t check_failures;     /* [-] broken invariants counted by ADCS_CHECK (adcs_check.h) */
+    uint16_t mag_missing;        /* [steps] consecutive steps without a usable field reading */
+    uint16_t gyro_missing;       /* [steps] consecutive steps without a valid gyro reading */
+    uint16_t sun_missing;        /* [steps] consecutive sunlit steps without a GOOD sun vector */
+    uint16_t nonfinite_steps;    /* [steps] consecutive steps with a NaN/Inf reading */
+    uint16_t last_fault;         /* ADCS_ADCS_FAULT_* raised by the last step */
+    uint8_t safe_fault_active;   /* 1 if the last step raised a fault that demands SAFE */
+} adcs_health_t;
+
 /* The whole ADCS state; sizeof(adcs_t) is the RAM footprint (docs/estimator.md). */
 typedef struct {
     adcs_config_t cfg;
@@ -151,12 +166,6 @@ typedef struct {
     float last_gyro_B_rad_s[3];  /* [rad/s] last valid gyro sample, held for propagation */
     uint8_t have_gyro;           /* 1 once a valid gyro sample arrived */
     uint32_t step;               /* [-] steps executed since adcs_init */
-    uint32_t sensor_rejected;    /* [-] readings rejected as NaN/Inf since init */
-    uint32_t no_reference_steps; /* [-] steps without reference vectors (no GPS or model error) */
-    uint16_t mag_missing;        /* [steps] consecutive steps without a usable field reading */
-    uint16_t gyro_missing;       /* [steps] consecutive steps without a valid gyro reading */
-    uint16_t sun_missing;        /* [steps] consecutive sunlit steps without a GOOD sun vector */
-    uint16_t nonfinite_steps;    /* [steps] consecutive steps with a NaN/Inf reading */
     mode_manager_t mm;           /* mission mode */
     bdot_t bdot;                 /* B-dot filter state */
     point_pd_t pd;               /* pointing law state (integral) */
@@ -167,12 +176,7 @@ typedef struct {
     dipole_est_t dipole_est;     /* residual-dipole estimator (coils-off modes) */
     float m_res_est_Am2[3];      /* [A m^2] its solution, taken on entering a pointing mode */
     uint8_t m_res_est_valid;     /* 1 once m_res_est_Am2 holds a solution */
-    float r_prev_N_m[3];         /* [m] previous inertial position (orbit normal) */
-    float h_N[3];                /* [-] filtered orbit normal, unit (zero until known) */
-    float since_r_prev_s;        /* [s] time since r_prev_N_m */
-    uint8_t have_r_prev;         /* 1 once r_prev_N_m holds a position */
-    uint8_t have_h;              /* 1 once h_N is valid */
-    float r_norm_m;              /* [m] last |r| (mean motion for the gain and the LVLH rate) */
+    orbit_normal_t orbit;        /* on-board orbit normal (estimation/orbit_normal.h) */
     mag_cal_t mag_cal;           /* magnetometer calibration samples (calibration/mag_cal.h) */
     mag_cal_params_t mag_params; /* magnetometer calibration applied to every reading */
     mag_cal_report_t mag_report; /* report of the last mag_cal_solve() */
@@ -185,8 +189,7 @@ typedef struct {
     uint8_t diode_cal_state;     /* ADCS_CAL_STATE_* of the photodiode calibration */
     uint8_t mag_cal_progress;    /* [%] */
     uint8_t diode_cal_progress;  /* [%] */
-    uint16_t last_fault;         /* ADCS_ADCS_FAULT_* raised by the last step */
-    uint8_t safe_fault_active;   /* 1 if the last step raised a fault that demands SAFE */
+    adcs_health_t health;        /* sensor and fault counters, broken invariants */
     uint32_t cmd_rejected;       /* [-] commands answered with a result other than OK */
 } adcs_t;
 
@@ -198,7 +201,7 @@ void adcs_config_default(adcs_config_t *cfg);
  * sun sensor's own checks). Returns ADCS_OK, ADCS_ERR_ARG (NULL) or
  * ADCS_ERR_RANGE.
  */
-int adcs_config_check(const adcs_config_t *cfg);
+ADCS_NODISCARD int adcs_config_check(const adcs_config_t *cfg);
 
 /*
  * Initialise *self from *cfg (copied and checked). Returns ADCS_OK,
@@ -207,7 +210,7 @@ int adcs_config_check(const adcs_config_t *cfg);
  * a non-positive sigma, loss count or separation, or an unknown anchor).
  * The mode starts in BOOT.
  */
-int adcs_init(adcs_t *self, const adcs_config_t *cfg);
+ADCS_NODISCARD int adcs_init(adcs_t *self, const adcs_config_t *cfg);
 
 /*
  * One step: propagate the MEKF over in->dt_s with the previous gyro sample,
@@ -225,7 +228,7 @@ int adcs_init(adcs_t *self, const adcs_config_t *cfg);
  * (nothing changed, *out untouched) for dt_s NaN, negative or above
  * cfg.mekf.max_dt_s.
  */
-int adcs_step(adcs_t *self, const adcs_input_t *in, adcs_output_t *out);
+ADCS_NODISCARD int adcs_step(adcs_t *self, const adcs_input_t *in, adcs_output_t *out);
 
 /*
  * Re-apply self->cfg.ctrl and self->cfg.mode to the controllers and the mode
@@ -249,7 +252,7 @@ void adcs_apply_control_config(adcs_t *self);
  * Returns ADCS_OK with *ack filled (the outcome is in ack->result);
  * ADCS_ERR_ARG for NULL arguments (*ack untouched).
  */
-int adcs_command(adcs_t *self, const adcs_command_t *cmd, adcs_command_ack_t *ack);
+ADCS_NODISCARD int adcs_command(adcs_t *self, const adcs_command_t *cmd, adcs_command_ack_t *ack);
 
 #ifdef __cplusplus
 }

@@ -26,8 +26,10 @@
 
 #include "adcs/messages.h"
 #include "adcs/status.h"
-#include "att_math.h"
+#include "../math/att_math.h"
+#include "../math/kalman.h"
 #include "mekf.h"
+#include "../adcs_check.h"
 
 int mekf_vector_model(const float q_BN[4], const float ref_N[3], float pred_B[3], float t1[3],
                       float t2[3], float H[2 * MEKF_N])
@@ -72,59 +74,35 @@ static void apply_error(mekf_t *f, const float dx[MEKF_N])
     f->bias_B_rad_s[2] += dx[5];
 }
 
-/*
- * One scalar update z = h^T dx + v, var(v) = r, in Joseph form
- * P <- (I - k h^T) P (I - k h^T)^T + r k k^T (Bucy & Joseph 1968; Maybeck
- * 1979, vol. 1), evaluated with A = I - k h^T factored so that it costs
- * O(n^2); followed by symmetrisation. dx accumulates the sequential estimate.
- */
-static void scalar_update(mekf_t *f, const float h[MEKF_N], float z, float r, float dx[MEKF_N])
+/* Innovation covariance S = H P H^T + r I_2 (attitude block; H has no bias part) and the
+ * chi-square statistic nis = z^T S^-1 z (2 dof; Bar-Shalom, Li & Kirubarajan 2001,
+ * sec. 5.4). Returns 0, or -1 when S is not positive definite and finite. */
+static int innovation_nis(const mekf_t *f, const float H[2 * MEKF_N], const float z[2], float r,
+                          float *nis)
 {
-    float ph[MEKF_N], k[MEKF_N], aph[MEKF_N];
-    float s = r, nu = z;
+    float S00 = r, S01 = 0.0f, S11 = r, det;
     int i, j;
-    for (i = 0; i < MEKF_N; i++) {
-        float acc = 0.0f;
-        for (j = 0; j < MEKF_N; j++) {
-            acc += f->P[i][j] * h[j];
-        }
-        ph[i] = acc;
-        s += h[i] * acc;
-        nu -= h[i] * dx[i];
-    }
-    for (i = 0; i < MEKF_N; i++) {
-        k[i] = ph[i] / s;
-        dx[i] += k[i] * nu;
-    }
-    /* A P = P - k (P h)^T; (A P) h = P h - k (h^T P h). */
-    {
-        float hph = s - r;
-        for (i = 0; i < MEKF_N; i++) {
-            aph[i] = ph[i] - k[i] * hph;
+    for (i = 0; i < 3; i++) {
+        for (j = 0; j < 3; j++) {
+            S00 += H[i] * f->P[i][j] * H[j];
+            S01 += H[i] * f->P[i][j] * H[MEKF_N + j];
+            S11 += H[MEKF_N + i] * f->P[i][j] * H[MEKF_N + j];
         }
     }
-    /* (A P) A^T = A P - (A P h) k^T, then + r k k^T. */
-    for (i = 0; i < MEKF_N; i++) {
-        for (j = 0; j < MEKF_N; j++) {
-            f->P[i][j] = f->P[i][j] - k[i] * ph[j] - aph[i] * k[j] + r * k[i] * k[j];
-        }
+    det = S00 * S11 - S01 * S01;
+    if (!(det > 0.0f) || !isfinite(det)) {
+        return -1;
     }
-    for (i = 0; i < MEKF_N; i++) {
-        for (j = i + 1; j < MEKF_N; j++) {
-            float m = 0.5f * (f->P[i][j] + f->P[j][i]);
-            f->P[i][j] = m;
-            f->P[j][i] = m;
-        }
-    }
+    *nis = (S11 * z[0] * z[0] - 2.0f * S01 * z[0] * z[1] + S00 * z[1] * z[1]) / det;
+    return 0;
 }
 
 int mekf_vector_update(mekf_t *f, const float meas_B[3], const float ref_N[3], float sigma_rad,
                        uint16_t used_flag, uint16_t gated_flag, mekf_update_result_t *result)
 {
     float pred[3], t1[3], t2[3], H[2 * MEKF_N], m[3], z[2];
-    float S00, S01, S11, det, nis, r;
+    float nis, r;
     mekf_update_result_t res;
-    int i, j;
 
     if (result != NULL) {
         *result = MEKF_UPDATE_DEGENERATE;
@@ -148,23 +126,9 @@ int mekf_vector_update(mekf_t *f, const float meas_B[3], const float ref_N[3], f
     z[0] = att_dot3(t1, m);
     z[1] = att_dot3(t2, m);
 
-    /* Innovation covariance S = H P H^T + r I_2 and the chi-square statistic
-     * nis = z^T S^-1 z (2 dof; Bar-Shalom, Li & Kirubarajan 2001, sec. 5.4). */
-    S00 = r;
-    S01 = 0.0f;
-    S11 = r;
-    for (i = 0; i < 3; i++) {
-        for (j = 0; j < 3; j++) {
-            S00 += H[i] * f->P[i][j] * H[j];
-            S01 += H[i] * f->P[i][j] * H[MEKF_N + j];
-            S11 += H[MEKF_N + i] * f->P[i][j] * H[MEKF_N + j];
-        }
-    }
-    det = S00 * S11 - S01 * S01;
-    if (!(det > 0.0f) || !isfinite(det)) {
+    if (innovation_nis(f, H, z, r, &nis) != 0) {
         return ADCS_ERR_RANGE;
     }
-    nis = (S11 * z[0] * z[0] - 2.0f * S01 * z[0] * z[1] + S00 * z[1] * z[1]) / det;
     if (att_dot3(m, pred) <= 0.0f) {
         /* More than 90 deg off: the tangent projection folds back, so the
          * statistic would understate the error. Always an outlier. */
@@ -180,18 +144,25 @@ int mekf_vector_update(mekf_t *f, const float meas_B[3], const float ref_N[3], f
         res = MEKF_UPDATE_GATED;
     } else {
         float dx[MEKF_N] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
-        scalar_update(f, &H[0], z[0], r, dx);
-        scalar_update(f, &H[MEKF_N], z[1], r, dx);
-        apply_error(f, dx);
-        f->consecutive_gated = 0u;
-        f->n_updates++;
-        f->est_flags |= used_flag;
-        res = MEKF_UPDATE_APPLIED;
+        /* Two sequential scalar updates (math/kalman.h). r > 0 makes each innovation
+         * variance positive while P is positive semi-definite; a refused one means P is
+         * not, and the step is not applied (the health check below judges P). */
+        if (kf_joseph_scalar_update(&f->P[0][0], MEKF_N, MEKF_N, &H[0], z[0], r, dx) == 0 &&
+            kf_joseph_scalar_update(&f->P[0][0], MEKF_N, MEKF_N, &H[MEKF_N], z[1], r, dx) == 0) {
+            apply_error(f, dx);
+            f->consecutive_gated = 0u;
+            f->n_updates++;
+            f->est_flags |= used_flag;
+            res = MEKF_UPDATE_APPLIED;
+        } else {
+            res = MEKF_UPDATE_DEGENERATE;
+        }
     }
     if (result != NULL) {
         *result = res;
     }
-    (void)mekf_check_health(f);
+    /* its verdict is in fault_flags */
+    ADCS_IGNORE_STATUS(mekf_check_health(f));
     return ADCS_OK;
 }
 
