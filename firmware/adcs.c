@@ -611,7 +611,8 @@ static void control(adcs_t *self, step_t *s, adcs_actuator_command_t *act)
     s->fault = (uint16_t)(s->fault | controller_step(self, &ci, act) | cal_run_fault(self));
 }
 
-/* Telemetry, clamped to the schema's ranges so that it always encodes. */
+/* Telemetry, clamped to the schema's ranges (the generated ADCS_TELEMETRY_*_MIN / _MAX) so
+ * that it always encodes. */
 static void telemetry(const adcs_t *self, const step_t *s, adcs_output_t *out)
 {
     adcs_telemetry_t *tm = &out->telemetry;
@@ -625,11 +626,14 @@ static void telemetry(const adcs_t *self, const step_t *s, adcs_output_t *out)
     for (i = 0; i < 3; i++) {
         float w = (self->have_gyro != 0u) ? self->last_gyro_B_rad_s[i] - self->mekf.bias_B_rad_s[i]
                                           : 0.0f;
-        tm->omega_BN_B_rad_s[i] = clampf(w, -100.0f, 100.0f);
-        tm->gyro_bias_B_rad_s[i] = clampf(self->mekf.bias_B_rad_s[i], -1.0f, 1.0f);
+        tm->omega_BN_B_rad_s[i] =
+            clampf(w, ADCS_TELEMETRY_OMEGA_BN_B_RAD_S_MIN, ADCS_TELEMETRY_OMEGA_BN_B_RAD_S_MAX);
+        tm->gyro_bias_B_rad_s[i] = clampf(self->mekf.bias_B_rad_s[i], ADCS_TELEMETRY_GYRO_BIAS_B_RAD_S_MIN,
+                                          ADCS_TELEMETRY_GYRO_BIAS_B_RAD_S_MAX);
     }
     for (i = 0; i < MEKF_N; i++) {
-        tm->cov_diag[i] = clampf(self->mekf.P[i][i], 0.0f, 1.0e6f);
+        tm->cov_diag[i] =
+            clampf(self->mekf.P[i][i], ADCS_TELEMETRY_COV_DIAG_MIN, ADCS_TELEMETRY_COV_DIAG_MAX);
     }
     if (s->sun_good) {
         memcpy(tm->sun_B, s->sun.sun_B, sizeof tm->sun_B);
@@ -640,6 +644,8 @@ static void telemetry(const adcs_t *self, const step_t *s, adcs_output_t *out)
             att_quat_rotate(self->mekf.q_BN, u, tm->sun_B);
         }
     }
+    /* A unit vector's components lie in [-1, 1]; the schema's range (ADCS_TELEMETRY_SUN_B_MIN,
+     * _MAX) is wider by its rounding margin, so this clamp is the tighter one. */
     for (i = 0; i < 3; i++) {
         tm->sun_B[i] = clampf(tm->sun_B[i], -1.0f, 1.0f);
     }
@@ -652,6 +658,9 @@ static void telemetry(const adcs_t *self, const step_t *s, adcs_output_t *out)
     tm->sensor_rejected = self->health.sensor_rejected + self->mekf.n_nonfinite;
     tm->innov_rejected = self->mekf.n_gated;
     tm->cmd_rejected = self->cmd_rejected;
+    tm->check_failures = (self->health.check_failures < UINT16_MAX)
+                             ? (uint16_t)self->health.check_failures
+                             : (uint16_t)UINT16_MAX;
     for (i = 0; i < 3; i++) {
         tm->dipole_B_Am2[i] = out->actuator.dipole_B_Am2[i];
     }

@@ -39,7 +39,7 @@ static float att_sigma(const mekf_t *f)
 
 static void enter_diode_cal(adcs_t *self)
 {
-    /* The albedo model's switch and settings are the ADCS's (parameters 90, 91). */
+    /* The albedo model's switch and settings are the ADCS's (ALBEDO_MODEL, ALBEDO_RHO). */
     diode_cal_config_t dc = self->cfg.cal.diode;
     dc.albedo_model = self->cfg.albedo_model;
     dc.albedo = self->cfg.albedo;
