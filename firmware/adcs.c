@@ -628,8 +628,9 @@ static void telemetry(const adcs_t *self, const step_t *s, adcs_output_t *out)
                                           : 0.0f;
         tm->omega_BN_B_rad_s[i] =
             clampf(w, ADCS_TELEMETRY_OMEGA_BN_B_RAD_S_MIN, ADCS_TELEMETRY_OMEGA_BN_B_RAD_S_MAX);
-        tm->gyro_bias_B_rad_s[i] = clampf(self->mekf.bias_B_rad_s[i], ADCS_TELEMETRY_GYRO_BIAS_B_RAD_S_MIN,
-                                          ADCS_TELEMETRY_GYRO_BIAS_B_RAD_S_MAX);
+        tm->gyro_bias_B_rad_s[i] =
+            clampf(self->mekf.bias_B_rad_s[i], ADCS_TELEMETRY_GYRO_BIAS_B_RAD_S_MIN,
+                   ADCS_TELEMETRY_GYRO_BIAS_B_RAD_S_MAX);
     }
     for (i = 0; i < MEKF_N; i++) {
         tm->cov_diag[i] =
