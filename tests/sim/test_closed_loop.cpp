@@ -116,10 +116,10 @@ void test_mission_sun(void **)
     assert_int_equal(l.diode_cal_state, ADCS_CAL_STATE_CONVERGED);
     std::printf("residual dipole: estimate %.5f, %.5f, %.5f A m^2, truth %.5f, %.5f, %.5f\n",
                 l.residual_dipole_est_Am2[0], l.residual_dipole_est_Am2[1],
-                l.residual_dipole_est_Am2[2], c.residual_dipole_A_m2[0], c.residual_dipole_A_m2[1],
-                c.residual_dipole_A_m2[2]);
-    assert_true((l.residual_dipole_est_Am2 - c.residual_dipole_A_m2).norm() <
-                0.1 * c.residual_dipole_A_m2.norm());
+                l.residual_dipole_est_Am2[2], c.residual_dipole_Am2[0], c.residual_dipole_Am2[1],
+                c.residual_dipole_Am2[2]);
+    assert_true((l.residual_dipole_est_Am2 - c.residual_dipole_Am2).norm() <
+                0.1 * c.residual_dipole_Am2.norm());
     assert_true(l.sun.steps > 15000);
     assert_true(l.sun.rms_deg <= 10.0); // docs/control.md "Measured": <= 10 deg (1 sigma), as RMS
 }

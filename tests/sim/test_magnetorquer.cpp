@@ -89,7 +89,7 @@ void test_dipole_command_by_hand(void **)
     assert_int_equal(d.vset[2], 30);
     assert_true(std::fabs(d.coil_on_time_s[2] - 0.058) < 1e-12);
     const Eigen::Vector3d dip = m.dipole_on_B_Am2();
-    const Eigen::Vector3d mean = m.mean_dipole_B_A_m2(0.06);
+    const Eigen::Vector3d mean = m.mean_dipole_B_Am2(0.06);
     std::printf("dipole command (0.05, -0.03, 0.1) A m^2 in 60 ms -> VSET %d %d %d, on %.3f %.3f "
                 "%.3f s -> levels (%.6f, %.6f, %.6f), mean (%.6f, %.6f, %.6f) A m^2\n",
                 d.vset[0], d.vset[1], d.vset[2], d.coil_on_time_s[0], d.coil_on_time_s[1],
@@ -116,13 +116,13 @@ void test_dipole_command_by_hand(void **)
     assert_true(std::fabs(sw[0] - 0.050) < 1e-12 && std::fabs(sw[1] - 0.056) < 1e-12 &&
                 std::fabs(sw[2] - 0.058) < 1e-12);
     // Means over a 100 ms step and over pieces of it.
-    assert_true((m.mean_dipole_B_A_m2(0.1) - 0.6 * mean).norm() < 1e-15);
-    const Eigen::Vector3d piece = m.mean_dipole_B_A_m2(0.053, 0.057);
+    assert_true((m.mean_dipole_B_Am2(0.1) - 0.6 * mean).norm() < 1e-15);
+    const Eigen::Vector3d piece = m.mean_dipole_B_Am2(0.053, 0.057);
     assert_true(std::fabs(piece[0] - dip[0] * 0.75) < 1e-14); // X on 53..56 ms of 53..57
     assert_true(piece[1] == 0.0);                             // Y off from 50 ms
     assert_true(std::fabs(piece[2] - dip[2]) < 1e-14);        // Z on throughout
-    assert_true(m.mean_dipole_B_A_m2(0.06, 1.0).norm() == 0.0);
-    envtest::expect_throw<std::invalid_argument>([&] { (void)m.mean_dipole_B_A_m2(0.05, 0.05); });
+    assert_true(m.mean_dipole_B_Am2(0.06, 1.0).norm() == 0.0);
+    envtest::expect_throw<std::invalid_argument>([&] { (void)m.mean_dipole_B_Am2(0.05, 0.05); });
     // Torque m x B by hand.
     const Eigen::Vector3d tau =
         Magnetorquers::torque_B_N_m(Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0, 3e-5, 0));
@@ -151,7 +151,7 @@ void test_small_dipoles_by_pulse_width(void **)
     assert_true(std::fabs(d.coil_on_time_s[0] - 0.222) < 1e-12);
     assert_true(std::fabs(d.coil_on_time_s[1] - 0.067) < 1e-12);
     assert_true(std::fabs(d.coil_on_time_s[2] - 0.019) < 1e-12);
-    const Eigen::Vector3d mean = m.mean_dipole_B_A_m2(0.8);
+    const Eigen::Vector3d mean = m.mean_dipole_B_Am2(0.8);
     const Eigen::Vector3d by_hand(2.24 * i6 * 0.222 / 0.8, -2.24 * i6 * 0.067 / 0.8,
                                   1.28 * i6 * 0.019 / 0.8);
     std::printf("small command (0.01, -0.003, 0.0005) A m^2 in 800 ms -> on %.3f %.3f %.3f s at "
@@ -171,13 +171,13 @@ void test_small_dipoles_by_pulse_width(void **)
                 s.dipole_B_Am2[k] = static_cast<float>(sgn * c * (1.0 - 0.2 * k));
             }
             m.command(s);
-            const Eigen::Vector3d mu = m.mean_dipole_B_A_m2(0.8);
+            const Eigen::Vector3d mu = m.mean_dipole_B_Am2(0.8);
             for (int k = 0; k < 3; ++k) {
                 const double want = static_cast<double>(s.dipole_B_Am2[k]);
                 // The level is the smallest step's when the coil is off.
                 const double level = std::max(std::fabs(m.dipole_on_B_Am2()[k]), na[k] * i6);
                 const double err = std::fabs(mu[k] - want);
-                if (std::fabs(want) <= m.max_dipole_A_m2()[k]) {
+                if (std::fabs(want) <= m.max_dipole_Am2()[k]) {
                     assert_true(err <= level * 0.0005 / 0.8 * (1.0 + 1e-9));
                     worst = std::max(worst, err / (level * 0.0005 / 0.8));
                 }
@@ -200,7 +200,7 @@ void test_small_dipoles_by_pulse_width(void **)
     cont.pwm_resolution_s = 0.0;
     Magnetorquers mc(cont);
     mc.command(cmd);
-    const Eigen::Vector3d mu = mc.mean_dipole_B_A_m2(0.8);
+    const Eigen::Vector3d mu = mc.mean_dipole_B_Am2(0.8);
     for (int k = 0; k < 3; ++k) {
         const double want = static_cast<double>(cmd.dipole_B_Am2[k]);
         assert_true(std::fabs(mu[k] - want) <= 1e-14 * std::fabs(want));
@@ -228,12 +228,12 @@ void test_saturation_and_duty(void **)
                 m.drive().current_A[0], m.dipole_on_B_Am2()[0]);
     assert_true(std::fabs(m.drive().voltage_V[0] - v_max) < 1e-12);
     assert_true(std::fabs(m.dipole_on_B_Am2()[0] - 2.24 * v_max / 30.0) < 1e-12);
-    assert_true(std::fabs(m.max_dipole_A_m2()[0] - m.dipole_on_B_Am2()[0]) < 1e-12);
-    assert_true(std::fabs(m.max_dipole_A_m2()[2] - 1.28 * v_max / 30.0) < 1e-12);
+    assert_true(std::fabs(m.max_dipole_Am2()[0] - m.dipole_on_B_Am2()[0]) < 1e-12);
+    assert_true(std::fabs(m.max_dipole_Am2()[2] - 1.28 * v_max / 30.0) < 1e-12);
     // Saturated: the largest step, on for the whole window.
     assert_int_equal(m.drive().vset[0], 0x3F);
     assert_true(std::fabs(m.drive().coil_on_time_s[0] - 0.1) < 1e-15);
-    assert_true(std::fabs(m.mean_dipole_B_A_m2(0.1)[0] - m.max_dipole_A_m2()[0]) < 1e-12);
+    assert_true(std::fabs(m.mean_dipole_B_Am2(0.1)[0] - m.max_dipole_Am2()[0]) < 1e-12);
     // Just below the limit, 0.26 A m^2: 0.26 / 2.24 * 30 = 3.4821 V -> code 44
     // (3.53375 V, 0.117792 A), on for 100 ms * 0.985394 = 98.54 ms -> 99 ms.
     cmd.dipole_B_Am2[0] = 0.26f;
@@ -245,7 +245,7 @@ void test_saturation_and_duty(void **)
     Magnetorquers lim(cfg);
     lim.command(cmd);
     assert_true(std::fabs(lim.drive().current_A[0] - 0.05) < 1e-15);
-    assert_true(std::fabs(lim.max_dipole_A_m2()[0] - 2.24 * 0.05) < 1e-12);
+    assert_true(std::fabs(lim.max_dipole_Am2()[0] - 2.24 * 0.05) < 1e-12);
     // DUTY: 0.4 of 5.06 V = 2.024 V -> code 25 (2.0078 V), within the supply.
     adcs_actuator_command_t duty{};
     duty.mode = ADCS_COIL_MODE_DUTY;

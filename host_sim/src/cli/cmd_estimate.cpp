@@ -1,10 +1,12 @@
 // adcs-sim estimate: the flight estimator (firmware adcs_step) open loop
 // against the simulator's truth; estimator_eval.hpp.
+#include <cctype>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "adcs_sim/eval/estimator_eval.hpp"
+#include "adcs_sim/sil/scenario.hpp"
 #include "commands.hpp"
 
 namespace adcs::sim::cli
@@ -120,6 +122,45 @@ nlohmann::json to_json(const EstimatorEvalResult &r)
             {"wall_s", r.wall_s}};
 }
 
+// One --param: NAME=value or id=value (the names of common/include/adcs/params.h,
+// resolved as a scenario's commands[].param).
+std::pair<std::uint16_t, float> parse_param(const std::string &kv)
+{
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) {
+        throw UsageError("--param: expected NAME=value or id=value, got '" + kv + "'");
+    }
+    const std::string key = kv.substr(0, eq);
+    float value = 0.0f;
+    try {
+        std::size_t used = 0;
+        value = std::stof(kv.substr(eq + 1), &used);
+        if (used != kv.size() - eq - 1) {
+            throw std::invalid_argument("trailing characters");
+        }
+    } catch (const std::exception &) {
+        throw UsageError("--param: bad value in '" + kv + "'");
+    }
+    if (std::isdigit(static_cast<unsigned char>(key[0])) == 0) {
+        try {
+            return {sil::parameter_id(key), value};
+        } catch (const std::invalid_argument &e) {
+            throw UsageError(std::string("--param: ") + e.what());
+        }
+    }
+    std::size_t used = 0;
+    unsigned long id = 0;
+    try {
+        id = std::stoul(key, &used);
+    } catch (const std::exception &) {
+        used = 0;
+    }
+    if (used != key.size() || id > 65535u) {
+        throw UsageError("--param: bad parameter id in '" + kv + "'");
+    }
+    return {static_cast<std::uint16_t>(id), value};
+}
+
 const Registrar reg("estimate", [](CLI::App &app) -> std::function<int()> {
     auto o = std::make_shared<EstimateOptions>();
     app.description("Run the flight estimator (firmware adcs_step, through the packet codec) open "
@@ -167,8 +208,8 @@ const Registrar reg("estimate", [](CLI::App &app) -> std::function<int()> {
                    "time after entering a pointing mode excluded from its statistics [s]")
         ->capture_default_str();
     app.add_option("--param", o->params,
-                   "firmware parameter id=value sent by PARAM_SET before the run (repeatable; "
-                   "ids in docs/control.md)");
+                   "firmware parameter NAME=value (POINT_MODE=7) or id=value, sent by PARAM_SET "
+                   "before the run (repeatable; names and ids in docs/control.md)");
     return [o]() {
         if (!o->omega0.empty()) {
             double v[3];
@@ -178,7 +219,7 @@ const Registrar reg("estimate", [](CLI::App &app) -> std::function<int()> {
         if (!o->residual.empty()) {
             double v[3];
             parse_vec3(o->residual, "--residual-dipole-Am2", v);
-            o->cfg.residual_dipole_A_m2 = Eigen::Vector3d(v[0], v[1], v[2]);
+            o->cfg.residual_dipole_Am2 = Eigen::Vector3d(v[0], v[1], v[2]);
         }
         if (!o->mag_scale.empty()) {
             double v[3];
@@ -195,23 +236,7 @@ const Registrar reg("estimate", [](CLI::App &app) -> std::function<int()> {
             o->cfg.params.emplace_back(static_cast<std::uint16_t>(1), m);
         }
         for (const std::string &kv : o->params) {
-            const auto eq = kv.find('=');
-            std::size_t used = 0;
-            unsigned long id = 0;
-            float value = 0.0f;
-            try {
-                if (eq == std::string::npos) {
-                    throw std::invalid_argument("no '='");
-                }
-                id = std::stoul(kv.substr(0, eq), &used);
-                value = std::stof(kv.substr(eq + 1));
-            } catch (const std::exception &) {
-                throw UsageError("--param: expected id=value, got '" + kv + "'");
-            }
-            if (used != eq || id > 65535u) {
-                throw UsageError("--param: bad parameter id in '" + kv + "'");
-            }
-            o->cfg.params.emplace_back(static_cast<std::uint16_t>(id), value);
+            o->cfg.params.push_back(parse_param(kv));
         }
         nlohmann::json all = nlohmann::json::array();
         for (int i = 0; i < o->runs; ++i) {

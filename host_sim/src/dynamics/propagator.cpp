@@ -291,7 +291,7 @@ void TruthPropagator::step_pieces(double dt, const std::vector<DipolePiece> &pie
     }
     double total = 0.0;
     for (const DipolePiece &p : pieces) {
-        if (!(p.dt_s > 0.0) || !std::isfinite(p.dt_s) || !p.dipole_B_A_m2.allFinite()) {
+        if (!(p.dt_s > 0.0) || !std::isfinite(p.dt_s) || !p.dipole_B_Am2.allFinite()) {
             throw std::invalid_argument("TruthPropagator::step_pieces: piece length must be "
                                         "positive and finite, its dipole finite");
         }
@@ -306,7 +306,7 @@ void TruthPropagator::step_pieces(double dt, const std::vector<DipolePiece> &pie
     double start = 0.0; // [s] piece start relative to t0
     for (std::size_t j = 0; j < pieces.size(); ++j) {
         const double len = j + 1 == pieces.size() ? dt - start : pieces[j].dt_s;
-        dipole_cmd_ = pieces[j].dipole_B_A_m2;
+        dipole_cmd_ = pieces[j].dipole_B_Am2;
         if (len > 0.0) {
             attitude_rk4(t0 + start, len);
         }

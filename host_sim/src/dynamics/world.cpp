@@ -50,7 +50,7 @@ void validate(const WorldConfig &c)
         bad("q0_axis must be a non-zero vector");
     }
     if (!c.omega0_deg_s.allFinite() || !c.gyro_bias0_deg_s.allFinite() ||
-        !c.residual_dipole_A_m2.allFinite()) {
+        !c.residual_dipole_Am2.allFinite()) {
         bad("initial rate, bias and residual dipole must be finite");
     }
     validate(c.forces);
@@ -90,7 +90,7 @@ World::World(const WorldConfig &c) : cfg_(c), impl_(std::make_unique<Impl>())
     x0.gyro_bias_B_rad_s = c.gyro_bias0_deg_s * kDeg;
     AttitudeConfig ac;
     ac.inertia_B_kg_m2 = c.inertia_diag_kg_m2.asDiagonal();
-    ac.residual_dipole_B_Am2 = c.residual_dipole_A_m2;
+    ac.residual_dipole_B_Am2 = c.residual_dipole_Am2;
     ac.gravity_gradient = c.gravity_gradient;
     ac.field_step_s = c.field_step_s;
     ac.gyro_bias_sigma_rad_s_sqrt_s = c.gyro_bias_rw_rad_s_sqrt_s;

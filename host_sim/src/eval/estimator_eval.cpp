@@ -193,7 +193,7 @@ WorldConfig world_config(const EstimatorEvalConfig &c)
     wc.raan_deg = c.raan_deg;
     wc.true_anomaly_deg = c.arg_lat_deg;
     wc.inertia_diag_kg_m2 = c.inertia_diag_kg_m2;
-    wc.residual_dipole_A_m2 = c.residual_dipole_A_m2;
+    wc.residual_dipole_Am2 = c.residual_dipole_Am2;
     wc.omega0_deg_s = c.omega0_deg_s;
     wc.gyro_bias0_deg_s = c.gyro_bias0_deg_s;
     wc.gyro_bias_rw_rad_s_sqrt_s = c.gyro_bias_rw_rad_s_sqrt_s;

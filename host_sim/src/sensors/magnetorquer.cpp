@@ -347,7 +347,7 @@ const CoilDrive &Magnetorquers::command(const adcs_actuator_command_t &cmd)
     return drive_;
 }
 
-Eigen::Vector3d Magnetorquers::max_dipole_A_m2() const
+Eigen::Vector3d Magnetorquers::max_dipole_Am2() const
 {
     Eigen::Vector3d m;
     for (int k = 0; k < 3; ++k) {
@@ -381,15 +381,15 @@ Eigen::Vector3d Magnetorquers::dipole_B_Am2_at(double t_s) const
     return m_per_a_ * current_A_at(t_s);
 }
 
-Eigen::Vector3d Magnetorquers::mean_dipole_B_A_m2(double dt_s) const
+Eigen::Vector3d Magnetorquers::mean_dipole_B_Am2(double dt_s) const
 {
     if (!(dt_s > 0.0)) {
         throw std::invalid_argument("magnetorquers: mean dipole needs dt_s > 0");
     }
-    return mean_dipole_B_A_m2(0.0, dt_s);
+    return mean_dipole_B_Am2(0.0, dt_s);
 }
 
-Eigen::Vector3d Magnetorquers::mean_dipole_B_A_m2(double t0_s, double t1_s) const
+Eigen::Vector3d Magnetorquers::mean_dipole_B_Am2(double t0_s, double t1_s) const
 {
     if (!(t1_s > t0_s) || !std::isfinite(t1_s - t0_s)) {
         throw std::invalid_argument("magnetorquers: mean dipole needs t1_s > t0_s");

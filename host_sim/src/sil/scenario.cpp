@@ -11,6 +11,7 @@
 #include <toml++/toml.h>
 
 #include "adcs/params.h"
+#include "adcs_sim/sil/transport.hpp"
 
 namespace adcs::sim::sil
 {
@@ -183,7 +184,7 @@ std::vector<KeyDef> top_keys()
         "principal moments of inertia, body axes [kg m^2]",
         [](Scenario &s, const Value &v) { s.world.inertia_diag_kg_m2 = v.v; }, true);
     add("spacecraft.residual_dipole_Am2", Kind::vec3, -1, 1, "parasitic dipole, body [A m^2]",
-        [](Scenario &s, const Value &v) { s.world.residual_dipole_A_m2 = v.v; });
+        [](Scenario &s, const Value &v) { s.world.residual_dipole_Am2 = v.v; });
 
     add("initial.attitude_axis", Kind::vec3, -inf, inf,
         "axis of the initial attitude rotation (normalised; not zero)",
@@ -263,8 +264,13 @@ std::vector<KeyDef> top_keys()
         "per-axis dipole limit of the ideal model, and its DUTY full scale [A m^2]",
         [](Scenario &s, const Value &v) { s.actuators.max_dipole_Am2 = v.d; }, true);
 
+    std::string transports;
+    for (const std::string &n : transport_names()) {
+        transports += (transports.empty() ? "" : ", ") + n;
+    }
     str("link.transport", {},
-        "transport to the firmware (inproc, process, pty, unix, udp, and those added later)",
+        "transport to the firmware of link.port lockstep, one of " + transports +
+            " (docs/sil.md, \"Transports\")",
         [](Scenario &s, const Value &v) { s.link.transport = v.s; });
     add("link.timeout_ms", Kind::number, 1, 60000, "answer timeout per attempt [ms]",
         [](Scenario &s, const Value &v) { s.link.timeout_ms = v.d; });
@@ -643,6 +649,11 @@ bool file_exists(const std::string &p)
 }
 
 } // namespace
+
+std::uint16_t parameter_id(const std::string &name)
+{
+    return param_id_from_name(name);
+}
 
 std::string default_scenario_path()
 {

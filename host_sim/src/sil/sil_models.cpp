@@ -140,7 +140,7 @@ class Drv8830Actuator : public ActuatorModel
     void command(const adcs_actuator_command_t &c) override { mtq_.command(c); }
     Eigen::Vector3d mean_dipole_B_Am2(double t0, double t1) const override
     {
-        return mtq_.mean_dipole_B_A_m2(t0, t1);
+        return mtq_.mean_dipole_B_Am2(t0, t1);
     }
     std::vector<double> switch_times_s() const override { return mtq_.switch_times_s(); }
     Eigen::Vector3d current_A_at(double t) const override { return mtq_.current_A_at(t); }
@@ -148,7 +148,7 @@ class Drv8830Actuator : public ActuatorModel
     nlohmann::json describe() const override
     {
         const MagnetorquerConfig &c = mtq_.config();
-        const Eigen::Vector3d m_max = mtq_.max_dipole_A_m2();
+        const Eigen::Vector3d m_max = mtq_.max_dipole_Am2();
         return {{"model", "drv8830"},
                 {"supply_V", c.supply_V},
                 {"dipole_realisation", "pulse of the smallest sufficient VSET step in on_time_us"},

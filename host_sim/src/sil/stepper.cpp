@@ -113,7 +113,7 @@ void Stepper::actuate(StepRecord &r)
         } else {
             pieces.push_back({b - start, actuators_.mean_dipole_B_Am2(start, b)});
             for (const TruthPropagator::DipolePiece &p : pieces) {
-                sum += p.dipole_B_A_m2 * (p.dt_s / h);
+                sum += p.dipole_B_Am2 * (p.dt_s / h);
             }
             world_.step_truth_pieces(pieces);
         }

@@ -260,7 +260,7 @@ class TruthPropagator
     // last piece's dipole stays set.
     struct DipolePiece {
         double dt_s = 0.0;                                       // [s] piece length
-        Eigen::Vector3d dipole_B_A_m2 = Eigen::Vector3d::Zero(); // [A m^2] held over the piece
+        Eigen::Vector3d dipole_B_Am2 = Eigen::Vector3d::Zero(); // [A m^2] held over the piece
     };
     void step_pieces(double dt_s, const std::vector<DipolePiece> &pieces);
     double time_s() const { return t_s_; }

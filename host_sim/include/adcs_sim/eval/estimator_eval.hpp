@@ -39,7 +39,7 @@ struct EstimatorEvalConfig {
     // PyCubed 1.5U: 2.0 kg uniform box 0.10 x 0.10 x 0.1705 m (I = m (b^2 + c^2) / 12).
     Eigen::Vector3d inertia_diag_kg_m2{0.006512, 0.006512, 0.003333};
     Eigen::Vector3d omega0_deg_s{0.5, -1.0, 0.8}; // [deg/s] initial body rate (after detumble)
-    Eigen::Vector3d residual_dipole_A_m2{1e-3, -1e-3, 2e-3}; // [A m^2] parasitic dipole
+    Eigen::Vector3d residual_dipole_Am2{1e-3, -1e-3, 2e-3}; // [A m^2] parasitic dipole
     // Gyro (BMX160 datasheet: output noise 0.007 deg/s/sqrt(Hz); range +-250 deg/s at
     // 131.2 LSB/(deg/s)). Bias random walk: no datasheet figure, assumed.
     double gyro_arw_deg_s_sqrt_hz = 0.007;             // [deg/s/sqrt(Hz)]

@@ -139,8 +139,8 @@ class Magnetorquers
     // M_k i_k |[t0, t1] n [0, t_k)| / (t1 - t0)); throws std::invalid_argument
     // unless t1 > t0.
     Eigen::Vector3d dipole_on_B_Am2() const;
-    Eigen::Vector3d mean_dipole_B_A_m2(double dt_s) const;
-    Eigen::Vector3d mean_dipole_B_A_m2(double t0_s, double t1_s) const;
+    Eigen::Vector3d mean_dipole_B_Am2(double dt_s) const;
+    Eigen::Vector3d mean_dipole_B_Am2(double t0_s, double t1_s) const;
     // The distinct times after the command at which a coil switches off,
     // ascending (between them the dipole is constant).
     std::vector<double> switch_times_s() const;
@@ -158,7 +158,7 @@ class Magnetorquers
     // The largest |dipole| each coil reaches [A m^2]: N A times the smaller of
     // the current limit and the supply-limited current (5.06 V or
     // V_M R / (R + R_on), whichever is lower, over R).
-    Eigen::Vector3d max_dipole_A_m2() const;
+    Eigen::Vector3d max_dipole_Am2() const;
     // Dipole per ampere of each coil (column k = N_k A_k axis_k) [A m^2 / A].
     const Eigen::Matrix3d &dipole_per_amp() const { return m_per_a_; }
     const MagnetorquerConfig &config() const { return cfg_; }

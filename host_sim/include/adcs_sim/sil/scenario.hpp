@@ -95,6 +95,11 @@ struct Scenario {
 // bare word taken as a string). Throws ScenarioError.
 Scenario load_scenario(const std::string &path, const std::vector<std::string> &overrides = {});
 
+// The parameter id of a name of common/include/adcs/params.h ("POINT_MODE"),
+// as a scenario's commands[].param takes it; std::invalid_argument naming the
+// nearest name for an unknown one.
+std::uint16_t parameter_id(const std::string &name);
+
 // The scenario shipped as scenarios/default.toml (path resolved from the
 // current directory, else the source tree).
 std::string default_scenario_path();
