@@ -65,6 +65,24 @@ void test_deterministic_across_transports(void **)
     assert_false(flight_part(a) == flight_part(d));
 }
 
+// The direct port (link.port = "direct", adcs_step in this process): the same
+// time series and the same flight as over the lockstep link, the CalReport
+// (summary mag_cal) included; no packets.
+void test_direct_port(void **)
+{
+    const nlohmann::json a = fly("inproc", "build/test-sil/inproc-ref");
+    const nlohmann::json d = fly("", "build/test-sil/direct", {"link.port=direct"});
+    assert_string_equal(d["transport"].get<std::string>().c_str(), "direct");
+    assert_true(slurp("build/test-sil/inproc-ref/timeseries.csv") ==
+                slurp("build/test-sil/direct/timeseries.csv"));
+    assert_int_equal(d["packets"]["sent"].get<long>(), 0);
+    nlohmann::json fa = flight_part(a), fd = flight_part(d);
+    fa.erase("packets");
+    fd.erase("packets");
+    assert_true(fa == fd);
+    assert_true(d["mag_cal"] == a["mag_cal"]);
+}
+
 // The DRV8830 model (per-coil pulses, the truth integrated piece by piece
 // between the coils' switch-offs): the same flight on every run and transport,
 // another flight than the ideal coils, and no magnetometer sample with a coil on.
@@ -331,6 +349,7 @@ int main(void)
     (void)std::system("mkdir -p build/test-sil");
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_deterministic_across_transports),
+        cmocka_unit_test(test_direct_port),
         cmocka_unit_test(test_drv8830_deterministic),
         cmocka_unit_test(test_lossy_link_same_flight),
         cmocka_unit_test(test_summary_fields),

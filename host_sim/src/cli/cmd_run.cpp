@@ -31,6 +31,7 @@ struct RunCliOptions {
     std::vector<std::string> sets;
     double duration_s = -1.0;
     std::string out_dir;
+    std::string port;
     std::string transport;
     std::string firmware;
     bool json = false;
@@ -173,6 +174,10 @@ const Registrar reg("run", [](CLI::App &app) -> std::function<int()> {
         ->take_all();
     app.add_option("--duration-s", o->duration_s, "simulated time [s] (overrides duration_s)");
     app.add_option("--out", o->out_dir, "folder for summary.json, timeseries.csv and the plots");
+    app.add_option("--port", o->port,
+                   "where the firmware runs (overrides link.port): lockstep, behind the lockstep "
+                   "protocol over the transport; direct, adcs_step in this process")
+        ->check(CLI::IsMember({"lockstep", "direct"}));
     app.add_option("--transport", o->transport,
                    "the link to the firmware (overrides link.transport), one of:\n" +
                        sil::transport_help());
@@ -210,6 +215,7 @@ const Registrar reg("run", [](CLI::App &app) -> std::function<int()> {
         } catch (const sil::ScenarioError &e) {
             throw UsageError(e.what());
         }
+        ro.port = o->port;
         ro.transport = o->transport;
         ro.transport_options.firmware_path = o->firmware;
         ro.out_dir = o->out_dir;

@@ -293,9 +293,10 @@ LinkStack open_link(const Scenario &sc, const std::string &tname, const Transpor
     return ls;
 }
 
+// The direct port has no link: every packet counter is zero.
 nlohmann::json packets_json(const LinkStack &ls, const adcs_telemetry_t &last)
 {
-    const PacketCounters &pc = ls.link->counters();
+    const PacketCounters pc = ls.link ? ls.link->counters() : PacketCounters{};
     return {{"sent", pc.sent},
             {"received", pc.received},
             {"rejected", pc.rejected},
@@ -304,6 +305,36 @@ nlohmann::json packets_json(const LinkStack &ls, const adcs_telemetry_t &last)
             {"firmware_rejected", last.rx_rejected},
             {"injected_drops", ls.faulty ? ls.faulty->counters().dropped : 0u},
             {"injected_corruptions", ls.faulty ? ls.faulty->counters().corrupted : 0u}};
+}
+
+// Where the firmware runs (link.port, docs/sil.md "Ports"): behind the lockstep
+// link over a transport, or in this process (DirectPort, the firmware's default
+// configuration as every transport's firmware has it).
+struct PortStack {
+    LinkStack ls; // empty for the direct port
+    std::unique_ptr<FirmwarePort> port;
+    std::string name; // summary.json "transport"
+};
+
+PortStack open_port(const Scenario &sc, const RunOptions &o)
+{
+    const std::string pname = o.port.empty() ? sc.link.port : o.port;
+    PortStack ps;
+    if (pname == "direct") {
+        adcs_config_t cfg;
+        adcs_config_default(&cfg);
+        ps.port = std::make_unique<DirectPort>(cfg, sc.step_s);
+        ps.name = "direct";
+        return ps;
+    }
+    if (pname != "lockstep") {
+        throw std::invalid_argument("unknown port '" + pname + "' (known: lockstep, direct)");
+    }
+    ps.ls = open_link(sc, o.transport.empty() ? sc.link.transport : o.transport,
+                      o.transport_options);
+    ps.port = std::make_unique<LockstepPort>(*ps.ls.link);
+    ps.name = ps.ls.transport->name();
+    return ps;
 }
 
 // The scenario's metric settings and the firmware's faces as the observer's configuration.
@@ -341,12 +372,12 @@ nlohmann::json firmware_json(const adcs_telemetry_t &t)
             {"fault", t.fault}};
 }
 
-// The scenario's ground commands, each sent over the link before the step
+// The scenario's ground commands, each sent to the firmware before the step
 // of its time; the acknowledgements for summary.json.
 class CommandSchedule
 {
   public:
-    CommandSchedule(const std::vector<ScheduledCommand> &cmds, LockstepLink &link,
+    CommandSchedule(const std::vector<ScheduledCommand> &cmds, FirmwarePort &link,
                     std::uint16_t &cmd_seq)
         : cmds_(cmds), link_(link), cmd_seq_(cmd_seq)
     {
@@ -369,7 +400,7 @@ class CommandSchedule
 
   private:
     const std::vector<ScheduledCommand> &cmds_;
-    LockstepLink &link_;
+    FirmwarePort &link_;
     std::uint16_t &cmd_seq_;
     std::size_t next_ = 0;
     std::vector<nlohmann::json> acks_;
@@ -388,11 +419,11 @@ std::unique_ptr<CsvWriter> open_timeseries(const std::string &dir)
 }
 
 // summary.json's link members: transport, packets, commands, firmware counters.
-void describe_link(nlohmann::json &s, const LinkStack &ls, const adcs_telemetry_t &last,
+void describe_link(nlohmann::json &s, const PortStack &ps, const adcs_telemetry_t &last,
                    const nlohmann::json &acks)
 {
-    s["transport"] = ls.transport->name();
-    s["packets"] = packets_json(ls, last);
+    s["transport"] = ps.name;
+    s["packets"] = packets_json(ps.ls, last);
     s["commands"] = acks;
     s["firmware"] = firmware_json(last);
 }
@@ -416,7 +447,6 @@ void write_outputs(nlohmann::json &s, const RunOptions &o)
 nlohmann::json run(const RunOptions &o)
 {
     const Scenario &sc = o.scenario;
-    const std::string tname = o.transport.empty() ? sc.link.transport : o.transport;
     const auto wall0 = std::chrono::steady_clock::now();
 
     WorldConfig wc = sc.world;
@@ -424,8 +454,8 @@ nlohmann::json run(const RunOptions &o)
     World world(wc);
     std::unique_ptr<SensorModel> sensors = make_sensor_model(sc);
     std::unique_ptr<ActuatorModel> actuators = make_actuator_model(sc);
-    const LinkStack ls = open_link(sc, tname, o.transport_options);
-    LockstepLink &link = *ls.link;
+    const PortStack ps = open_port(sc, o);
+    FirmwarePort &port = *ps.port;
 
     std::unique_ptr<CsvWriter> csv = open_timeseries(o.out_dir);
     for (const auto &obs : o.observers) {
@@ -444,7 +474,7 @@ nlohmann::json run(const RunOptions &o)
             c.mode = ADCS_ADCS_MODE_BOOT;
             c.cal_target = ADCS_CAL_TARGET_NONE;
             c.param_id = static_cast<std::uint16_t>(first_id + i);
-            const adcs_command_ack_t a = link.command(c);
+            const adcs_command_ack_t a = port.command(c);
             f[i] = a.result == ADCS_CMD_RESULT_OK ? static_cast<double>(a.value) : kNaN;
         }
         return f.allFinite() && f.norm() > 0.0 ? Eigen::Vector3d(f.normalized())
@@ -456,7 +486,7 @@ nlohmann::json run(const RunOptions &o)
 
     const long n_steps = step_count(sc.duration_s, sc.step_s);
     const long progress_every = std::max(1L, n_steps / 500);
-    CommandSchedule schedule(sc.commands, link, cmd_seq);
+    CommandSchedule schedule(sc.commands, port, cmd_seq);
     FlightHooks hooks;
     hooks.before_step = [&](long, double t_s) { schedule.send_due(t_s); };
     hooks.after_step = [&](const StepRecord &rec) {
@@ -472,7 +502,6 @@ nlohmann::json run(const RunOptions &o)
         }
     };
     StepRecord r;
-    LockstepPort port(link);
     Stepper stepper(world, *sensors, *actuators, port, sc.step_s);
     fly(stepper, metrics, n_steps, hooks, r);
     if (csv) {
@@ -482,12 +511,12 @@ nlohmann::json run(const RunOptions &o)
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
     nlohmann::json s = metrics.summary();
-    // The firmware's calibration results, read over the link.
-    nlohmann::json mag_cal = mag_log.summary(link, cmd_seq, *sensors);
+    // The firmware's calibration results (its CalReport).
+    nlohmann::json mag_cal = mag_log.summary(port, cmd_seq, *sensors);
     mag_cal.update(s["mag_cal"]);
     s["mag_cal"] = mag_cal;
     describe_run(s, sc, n_steps, wall_s);
-    describe_link(s, ls, r.telemetry, schedule.acks());
+    describe_link(s, ps, r.telemetry, schedule.acks());
     s["sensor_model"] = sensors->describe();
     s["actuator_model"] = actuators->describe();
     write_outputs(s, o);

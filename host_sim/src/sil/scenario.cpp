@@ -264,6 +264,10 @@ std::vector<KeyDef> top_keys()
         "per-axis dipole limit of the ideal model, and its DUTY full scale [A m^2]",
         [](Scenario &s, const Value &v) { s.actuators.max_dipole_Am2 = v.d; }, true);
 
+    str("link.port", {"lockstep", "direct"},
+        "where the firmware runs: lockstep, behind the lockstep protocol over link.transport; "
+        "direct, adcs_step in this process with no link layer (docs/sil.md, \"Ports\")",
+        [](Scenario &s, const Value &v) { s.link.port = v.s; });
     std::string transports;
     for (const std::string &n : transport_names()) {
         transports += (transports.empty() ? "" : ", ") + n;

@@ -236,24 +236,19 @@ void MagCalLog::add(const StepRecord &r)
     }
 }
 
-nlohmann::json MagCalLog::summary(LockstepLink &link, std::uint16_t &cmd_seq,
+nlohmann::json MagCalLog::summary(FirmwarePort &port, std::uint16_t &cmd_seq,
                                   const SensorModel &sensors)
 {
-    // The firmware's calibration in force: its CalReport, asked for over the
-    // link (CAL_REPORT, firmware/link/adcs_link.h).
-    adcs_command_t c{};
-    c.cmd_seq = cmd_seq++;
-    c.opcode = ADCS_CMD_OPCODE_CAL_REPORT;
-    c.mode = ADCS_ADCS_MODE_BOOT;
-    c.cal_target = ADCS_CAL_TARGET_MAG;
-    const adcs_command_ack_t a = link.command(c);
-    const bool ok = a.result == ADCS_CMD_RESULT_OK && link.last_cal_report().has_value();
+    // The firmware's calibration in force: its CalReport (firmware/link/adcs_link.h),
+    // over the link a CAL_REPORT command.
+    const std::optional<adcs_cal_report_t> report = port.cal_report(cmd_seq++);
+    const bool ok = report.has_value();
     mag_cal_params_t est;
     mag_cal_params_identity(&est);
     float rms0 = 0.0f, rms1 = 0.0f;
     bool valid = false;
     if (ok) {
-        const adcs_cal_report_t &r = *link.last_cal_report();
+        const adcs_cal_report_t &r = *report;
         valid = r.mag_valid;
         rms0 = r.mag_rms_initial_nT;
         rms1 = r.mag_rms_final_nT;

@@ -27,11 +27,11 @@ class MagCalLog
 {
   public:
     void add(const StepRecord &r);
-    // The summary's mag_cal object: the firmware's estimate read over the
-    // link (the CalReport of a CAL_REPORT command, adcs_link.h), the true
+    // The summary's mag_cal object: the firmware's estimate (its CalReport,
+    // adcs_link.h, FirmwarePort::cal_report), the true
     // parameters when the sensor model has them, and the magnitude residual
     // rms before (raw readings) and after (readings corrected with the estimate).
-    nlohmann::json summary(LockstepLink &link, std::uint16_t &cmd_seq, const SensorModel &sensors);
+    nlohmann::json summary(FirmwarePort &port, std::uint16_t &cmd_seq, const SensorModel &sensors);
 
   private:
     std::vector<Eigen::Vector3d> m_nT_;

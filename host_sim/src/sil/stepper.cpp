@@ -15,9 +15,9 @@ namespace adcs::sim::sil
 FirmwarePort::~FirmwarePort() = default;
 
 DirectPort::DirectPort(const adcs_config_t &cfg, double step_s)
-    : fw_(std::make_unique<adcs_t>()), step_s_(step_s)
+    : fw_(std::make_unique<adcs_link_t>()), step_s_(step_s)
 {
-    if (adcs_init(fw_.get(), &cfg) != ADCS_OK) {
+    if (adcs_link_init(fw_.get(), &cfg) != ADCS_OK) {
         throw std::runtime_error("firmware port: adcs_init refused the configuration");
     }
 }
@@ -36,10 +36,14 @@ StepAnswer DirectPort::step(const adcs_sensor_packet_t &p)
     in_.dt_s = first_ ? 0.0f : static_cast<float>(step_s_);
     first_ = false;
     adcs_output_t out{};
-    if (adcs_step(fw_.get(), &in_, &out) != ADCS_OK) {
+    if (adcs_step(&fw_->adcs, &in_, &out) != ADCS_OK) {
         throw std::runtime_error("firmware port: adcs_step failed at t_us = " +
                                  std::to_string(p.t_us));
     }
+    // The link's record of the last answer, which its CalReport reads.
+    fw_->last_out = out;
+    fw_->last_t_us = in_.sensors.t_us;
+    fw_->have_last = 1u;
     StepAnswer a{};
     std::uint8_t abuf[ADCS_ACTUATOR_COMMAND_MAX_SIZE];
     std::size_t alen = 0;
@@ -55,13 +59,36 @@ StepAnswer DirectPort::step(const adcs_sensor_packet_t &p)
 adcs_command_ack_t DirectPort::command(const adcs_command_t &cmd)
 {
     adcs_command_ack_t ack{};
-    if (adcs_command(fw_.get(), &cmd, &ack) != ADCS_OK) {
+    if (adcs_command(&fw_->adcs, &cmd, &ack) != ADCS_OK) {
         // adcs_command fills ack even when it refuses; make the refusal explicit.
         if (ack.result == ADCS_CMD_RESULT_OK) {
             ack.result = ADCS_CMD_RESULT_BAD_ARGUMENT;
         }
     }
     return ack;
+}
+
+std::optional<adcs_cal_report_t> DirectPort::cal_report(std::uint16_t)
+{
+    adcs_cal_report_t r{};
+    if (adcs_link_cal_report(fw_.get(), &r) != ADCS_OK) {
+        return std::nullopt;
+    }
+    return r;
+}
+
+std::optional<adcs_cal_report_t> LockstepPort::cal_report(std::uint16_t cmd_seq)
+{
+    adcs_command_t c{};
+    c.cmd_seq = cmd_seq;
+    c.opcode = ADCS_CMD_OPCODE_CAL_REPORT;
+    c.mode = ADCS_ADCS_MODE_BOOT;
+    c.cal_target = ADCS_CAL_TARGET_MAG;
+    const adcs_command_ack_t a = link_.command(c);
+    if (a.result != ADCS_CMD_RESULT_OK) {
+        return std::nullopt;
+    }
+    return link_.last_cal_report();
 }
 
 Stepper::Stepper(World &world, SensorModel &sensors, ActuatorModel &actuators, FirmwarePort &port,

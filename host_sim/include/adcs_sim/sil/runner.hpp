@@ -58,6 +58,7 @@ class RunObserver
 
 struct RunOptions {
     Scenario scenario;                  // what to fly
+    std::string port;                   // empty: scenario.link.port ("lockstep", "direct")
     std::string transport;              // empty: scenario.link.transport
     TransportOptions transport_options; // firmware path, ports, devices
     std::string out_dir;                // empty: no files written

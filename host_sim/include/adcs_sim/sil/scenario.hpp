@@ -50,6 +50,7 @@ struct ActuatorSettings {
 };
 
 struct LinkSettings {
+    std::string port = "lockstep"; // "lockstep" (over the transport) or "direct" (adcs_step)
     std::string transport = "inproc";
     double timeout_ms = 250.0;        // [ms] per attempt
     int max_retries = 5;              // [-]

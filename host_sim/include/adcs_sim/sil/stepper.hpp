@@ -10,10 +10,12 @@
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <vector>
 
 #include "adcs.h"
 #include "adcs/messages.h"
+#include "link/adcs_link.h"
 #include "adcs_sim/eval/metrics.hpp"
 #include "adcs_sim/sil/lockstep.hpp"
 #include "adcs_sim/sil/runner.hpp"
@@ -67,6 +69,10 @@ class FirmwarePort
     virtual ~FirmwarePort();
     virtual StepAnswer step(const adcs_sensor_packet_t &p) = 0;
     virtual adcs_command_ack_t command(const adcs_command_t &cmd) = 0;
+    // The calibration results in force (the CalReport, firmware/link/adcs_link.h),
+    // or none when the firmware did not give them; cmd_seq numbers the
+    // CAL_REPORT command where one is sent.
+    virtual std::optional<adcs_cal_report_t> cal_report(std::uint16_t cmd_seq) = 0;
 };
 
 // The firmware behind the lockstep protocol over a transport (lockstep.hpp):
@@ -77,6 +83,8 @@ class LockstepPort final : public FirmwarePort
     explicit LockstepPort(LockstepLink &link) : link_(link) {}
     StepAnswer step(const adcs_sensor_packet_t &p) override { return link_.step(p); }
     adcs_command_ack_t command(const adcs_command_t &cmd) override { return link_.command(cmd); }
+    // One CAL_REPORT command over the link.
+    std::optional<adcs_cal_report_t> cal_report(std::uint16_t cmd_seq) override;
 
   private:
     LockstepLink &link_;
@@ -85,7 +93,9 @@ class LockstepPort final : public FirmwarePort
 // The firmware in this process: adcs_step() called directly, the sensor
 // packet and the actuator command each through an encode/decode round trip of
 // the common codec (as every transport carries them), the telemetry as
-// returned. The first step gets dt_s = 0, every later one step_s.
+// returned. The first step gets dt_s = 0, every later one step_s. The flight
+// state is the one of an adcs_link_t (adcs_link.h) whose last answer is kept,
+// so the CalReport is the link's own (adcs_link_cal_report), without frames.
 class DirectPort final : public FirmwarePort
 {
   public:
@@ -93,13 +103,15 @@ class DirectPort final : public FirmwarePort
     DirectPort(const adcs_config_t &cfg, double step_s);
     StepAnswer step(const adcs_sensor_packet_t &p) override;
     adcs_command_ack_t command(const adcs_command_t &cmd) override;
+    // adcs_link_cal_report of the flight state (no command is sent).
+    std::optional<adcs_cal_report_t> cal_report(std::uint16_t cmd_seq) override;
     // The input of the last step, as the firmware decoded it (the replay log).
     const adcs_input_t &last_input() const { return in_; }
     // The firmware's state, read-only (loop.csv reads point_damping).
-    const adcs_t &state() const { return *fw_; }
+    const adcs_t &state() const { return fw_->adcs; }
 
   private:
-    std::unique_ptr<adcs_t> fw_;
+    std::unique_ptr<adcs_link_t> fw_;
     adcs_input_t in_{};
     double step_s_;
     bool first_ = true;
