@@ -330,8 +330,8 @@ PortStack open_port(const Scenario &sc, const RunOptions &o)
     if (pname != "lockstep") {
         throw std::invalid_argument("unknown port '" + pname + "' (known: lockstep, direct)");
     }
-    ps.ls = open_link(sc, o.transport.empty() ? sc.link.transport : o.transport,
-                      o.transport_options);
+    ps.ls =
+        open_link(sc, o.transport.empty() ? sc.link.transport : o.transport, o.transport_options);
     ps.port = std::make_unique<LockstepPort>(*ps.ls.link);
     ps.name = ps.ls.transport->name();
     return ps;

@@ -259,7 +259,7 @@ class TruthPropagator
     // non-finite dipole or lengths not adding up to dt_s (to 1e-9 of it). The
     // last piece's dipole stays set.
     struct DipolePiece {
-        double dt_s = 0.0;                                       // [s] piece length
+        double dt_s = 0.0;                                      // [s] piece length
         Eigen::Vector3d dipole_B_Am2 = Eigen::Vector3d::Zero(); // [A m^2] held over the piece
     };
     void step_pieces(double dt_s, const std::vector<DipolePiece> &pieces);

@@ -33,7 +33,7 @@ struct WorldConfig {
     // Spacecraft: PyCubed 1.5U, 2.0 kg uniform box 0.10 x 0.10 x 0.1705 m
     // (I = m (b^2 + c^2) / 12).
     Eigen::Vector3d inertia_diag_kg_m2{0.006512, 0.006512, 0.003333}; // [kg m^2]
-    Eigen::Vector3d residual_dipole_Am2{1e-3, -1e-3, 2e-3};          // [A m^2] parasitic dipole
+    Eigen::Vector3d residual_dipole_Am2{1e-3, -1e-3, 2e-3};           // [A m^2] parasitic dipole
     bool gravity_gradient = true;                                     // gravity-gradient torque
     // Initial attitude: rotation of q0_angle_rad about q0_axis (attitude.hpp).
     Eigen::Vector3d q0_axis{1.0, 2.0, 3.0};            // [-] (normalised)
