@@ -3,7 +3,8 @@
 //   world sample at t_k -> sensor models -> SensorPacket -> transport ->
 //   firmware (decode, adcs_step, encode) -> ActuatorCommand + Telemetry ->
 //   actuator model (coil currents, dipole over the on-time) -> dynamics to t_k+1.
-// The step is the Stepper's (stepper.hpp) with a LockstepPort; the metrics
+// The step is the Stepper's (stepper.hpp) with the port of link.port (a
+// LockstepPort over the transport, or the DirectPort; docs/sil.md "Ports"); the metrics
 // are the MetricsObserver's (eval/metrics.hpp, docs/sil.md "Metrics").
 // Truth, sensed values and firmware telemetry go to DIR/timeseries.csv and to
 // every RunObserver; the metrics of the run go to DIR/summary.json.

@@ -1,8 +1,9 @@
 // The one closed-loop step of the simulator (docs/sil.md, "One step"):
 //   world sample at t_k -> sensor model -> firmware port -> actuator model
 //   -> dynamics to t_k+1.
-// `adcs-sim run` (runner.hpp) flies it with a LockstepPort over a transport;
-// `adcs-sim estimate` (estimator_eval.hpp) with a DirectPort. Metrics are
+// `adcs-sim run` (runner.hpp) flies it with a LockstepPort over a transport
+// or a DirectPort (link.port); `adcs-sim estimate` (estimator_eval.hpp) with a
+// DirectPort. Metrics are
 // not computed here: a MetricsObserver (eval/metrics.hpp) reads the records.
 #pragma once
 
