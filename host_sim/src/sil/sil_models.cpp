@@ -140,7 +140,7 @@ class Drv8830Actuator : public ActuatorModel
     void command(const adcs_actuator_command_t &c) override { mtq_.command(c); }
     Eigen::Vector3d mean_dipole_B_Am2(double t0, double t1) const override
     {
-        return mtq_.mean_dipole_B_A_m2(t0, t1);
+        return mtq_.mean_dipole_B_Am2(t0, t1);
     }
     std::vector<double> switch_times_s() const override { return mtq_.switch_times_s(); }
     Eigen::Vector3d current_A_at(double t) const override { return mtq_.current_A_at(t); }
@@ -148,7 +148,7 @@ class Drv8830Actuator : public ActuatorModel
     nlohmann::json describe() const override
     {
         const MagnetorquerConfig &c = mtq_.config();
-        const Eigen::Vector3d m_max = mtq_.max_dipole_A_m2();
+        const Eigen::Vector3d m_max = mtq_.max_dipole_Am2();
         return {{"model", "drv8830"},
                 {"supply_V", c.supply_V},
                 {"dipole_realisation", "pulse of the smallest sufficient VSET step in on_time_us"},
@@ -236,24 +236,19 @@ void MagCalLog::add(const StepRecord &r)
     }
 }
 
-nlohmann::json MagCalLog::summary(LockstepLink &link, std::uint16_t &cmd_seq,
+nlohmann::json MagCalLog::summary(FirmwarePort &port, std::uint16_t &cmd_seq,
                                   const SensorModel &sensors)
 {
-    // The firmware's calibration in force: its CalReport, asked for over the
-    // link (CAL_REPORT, firmware/link/adcs_link.h).
-    adcs_command_t c{};
-    c.cmd_seq = cmd_seq++;
-    c.opcode = ADCS_CMD_OPCODE_CAL_REPORT;
-    c.mode = ADCS_ADCS_MODE_BOOT;
-    c.cal_target = ADCS_CAL_TARGET_MAG;
-    const adcs_command_ack_t a = link.command(c);
-    const bool ok = a.result == ADCS_CMD_RESULT_OK && link.last_cal_report().has_value();
+    // The firmware's calibration in force: its CalReport (firmware/link/adcs_link.h),
+    // over the link a CAL_REPORT command.
+    const std::optional<adcs_cal_report_t> report = port.cal_report(cmd_seq++);
+    const bool ok = report.has_value();
     mag_cal_params_t est;
     mag_cal_params_identity(&est);
     float rms0 = 0.0f, rms1 = 0.0f;
     bool valid = false;
     if (ok) {
-        const adcs_cal_report_t &r = *link.last_cal_report();
+        const adcs_cal_report_t &r = *report;
         valid = r.mag_valid;
         rms0 = r.mag_rms_initial_nT;
         rms1 = r.mag_rms_final_nT;

@@ -50,6 +50,7 @@ struct ActuatorSettings {
 };
 
 struct LinkSettings {
+    std::string port = "lockstep"; // "lockstep" (over the transport) or "direct" (adcs_step)
     std::string transport = "inproc";
     double timeout_ms = 250.0;        // [ms] per attempt
     int max_retries = 5;              // [-]
@@ -94,6 +95,11 @@ struct Scenario {
 // Read `path` and apply `overrides` ("key=value", value in TOML syntax, or a
 // bare word taken as a string). Throws ScenarioError.
 Scenario load_scenario(const std::string &path, const std::vector<std::string> &overrides = {});
+
+// The parameter id of a name of common/include/adcs/params.h ("POINT_MODE"),
+// as a scenario's commands[].param takes it; std::invalid_argument naming the
+// nearest name for an unknown one.
+std::uint16_t parameter_id(const std::string &name);
 
 // The scenario shipped as scenarios/default.toml (path resolved from the
 // current directory, else the source tree).
