@@ -5,7 +5,7 @@
  * attitude determination", JGCD 37(6): the attitude filter with the
  * calibration parameters appended to the state).
  *
- * Diode model (issue 4, the simulator's photodiode; sun_sensor.h):
+ * Diode model (docs/models/sensors.md "Photodiodes", the simulator's photodiode; sun_sensor.h):
  *     I_j = C_j k max(0, n_j . s_B) + eta_j,   s_B = R(q_BN) s_N (unit),
  *     n_j = [cos(eps_j) cos(alpha_j), cos(eps_j) sin(alpha_j), sin(eps_j)]
  * with k = (1 AU / d)^2 the irradiance relative to 1 AU (input field

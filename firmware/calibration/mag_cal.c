@@ -25,7 +25,8 @@ void mag_cal_params_identity(mag_cal_params_t *p)
     p->c = 1.0f;
 }
 
-/* T of issue 4 / Springmann & Cutler 2012, their sensor model (lower triangular). */
+/* T of docs/calibration.md "1. Magnetometer, Model" / Springmann & Cutler 2012, their
+ * sensor model (lower triangular). */
 static void t_matrix(const float x[MAG_CAL_N_MAX], float T[9])
 {
     const float a = x[0], b = x[1], c = x[2];

@@ -2,10 +2,8 @@
  * Attitude-independent magnetometer calibration (scale, non-orthogonality,
  * bias, and optionally a bias driven by the torque-coil currents).
  *
- * Sensor model (issue 4; Foster & Elkaim 2008; Springmann & Cutler
- * 2012):
- *     m = T B + beta + K i + eta,
- *     T = [[a,          0,                0              ],
+ * Sensor model (docs/calibration.md "1. Magnetometer, Model"; Foster & Elkaim 2008; Springmann &
+ * Cutler 2012): m = T B + beta + K i + eta, T = [[a,          0,                0              ],
  *          [b sin(rho), b cos(rho),       0              ],
  *          [c sin(lam), c sin(phi) cos(lam), c cos(phi) cos(lam)]],
  * with m the measured field [nT], B the true field in the sensor axes [nT],
@@ -76,7 +74,7 @@ typedef struct {
     /* [nT/A] coil bias K: bias_nT += coil_nT_per_A[r][j] * i_A[j]; zero unless fitted */
     float coil_nT_per_A[3][MAG_CAL_N_COILS];
     uint8_t coil_model; /* 1 when coil_nT_per_A was fitted */
-} mag_cal_params_t;     /* T lower-triangular as in issue 4 (see above) */
+} mag_cal_params_t;     /* T lower-triangular, model above */
 
 /* a = b = c = 1, angles 0, bias 0, no coil model. p != NULL. */
 void mag_cal_params_identity(mag_cal_params_t *p);

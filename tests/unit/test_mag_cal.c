@@ -1,6 +1,6 @@
 /* Magnetometer calibration: Jacobian against finite differences, recovery of
- * known parameters from a tumbling satellite in a dipole field (issue 6
- * thresholds), the coil-current bias model, and every refusal (too few
+ * known parameters from a tumbling satellite in a dipole field (thresholds of
+ * docs/calibration.md "Measured accuracy"), the coil-current bias model, and every refusal (too few
  * samples, planar data, unexcited coils, NaN, full buffer, bad config). */
 #include "test_support.h"
 

@@ -8,9 +8,9 @@
  * replay-golden` has rewritten the expected output and the diff is reviewed.
  *
  * The log's truth (truth.csv) also gives the attitude error of the replayed
- * run, checked against the estimator's accuracy targets (issue 5: <= 1 deg RMS
- * sunlit, <= 3 deg RMS in eclipse), so a deliberate change cannot quietly make
- * the estimator worse.
+ * run, checked against the estimator's accuracy targets (docs/estimator.md "Tests and results": <=
+ * 1 deg RMS sunlit, <= 3 deg RMS in eclipse), so a deliberate change cannot quietly make the
+ * estimator worse.
  *
  * ADCS_REPLAY_WRITE=1 in the environment writes expected.csv instead of
  * comparing (used by `make replay-golden` only).
