@@ -87,27 +87,41 @@ static int vec_pos_finite(const float v[3])
     return att_all_finite(v, 3) && v[0] > 0.0f && v[1] > 0.0f && v[2] > 0.0f;
 }
 
-/* Checks of adcs_control_config_t not done by the controllers' own init. */
-static int control_config_ok(const adcs_control_config_t *c)
+static int nonneg_finite(float x)
 {
-    float f[3];
+    return isfinite(x) && x >= 0.0f;
+}
+
+/* Gains, law, dipole limits and the control period with its settle window. */
+static int control_gains_ok(const adcs_control_config_t *c)
+{
     return vec_pos_finite(c->inertia_B_kg_m2) && isfinite(c->xi_m_rad) &&
-           isfinite(c->nadir_kp_Nm_rad) && c->nadir_kp_Nm_rad >= 0.0f &&
-           isfinite(c->nadir_kd_Nms_rad) && c->nadir_kd_Nms_rad >= 0.0f &&
-           isfinite(c->nadir_ki_Nm_rad_s) && c->nadir_ki_Nm_rad_s >= 0.0f &&
-           isfinite(c->detumble_gain_Nms) && c->detumble_gain_Nms >= 0.0f &&
+           nonneg_finite(c->nadir_kp_Nm_rad) && nonneg_finite(c->nadir_kd_Nms_rad) &&
+           nonneg_finite(c->nadir_ki_Nm_rad_s) && nonneg_finite(c->detumble_gain_Nms) &&
            c->detumble_law <= ADCS_DETUMBLE_BDOT && vec_pos_finite(c->m_max_Am2) &&
            isfinite(c->control_period_s) && c->control_period_s > 0.0f &&
-           c->control_period_s <= 10.0f && isfinite(c->mag_settle_s) && c->mag_settle_s >= 0.0f &&
-           c->mag_settle_s < c->control_period_s && att_unit3(c->sun_face_B, f) == 0 &&
-           att_unit3(c->nadir_face_B, f) == 0 && att_unit3(c->normal_face_B, f) == 0 &&
-           isfinite(c->orbit_filter_tau_s) && c->orbit_filter_tau_s >= 0.0f &&
+           c->control_period_s <= 10.0f && nonneg_finite(c->mag_settle_s) &&
+           c->mag_settle_s < c->control_period_s;
+}
+
+/* Faces, filters, coil coupling, residual dipole and the damping hysteresis. */
+static int control_options_ok(const adcs_control_config_t *c)
+{
+    float f[3];
+    return att_unit3(c->sun_face_B, f) == 0 && att_unit3(c->nadir_face_B, f) == 0 &&
+           att_unit3(c->normal_face_B, f) == 0 && nonneg_finite(c->orbit_filter_tau_s) &&
            c->coil_coupling_enabled <= 1u && att_all_finite(c->coil_coupling_nT_per_Am2, 9) &&
            c->nonfinite_safe_steps > 0u && att_all_finite(c->residual_dipole_B_Am2, 3) &&
            c->gg_feedforward <= 1u && c->residual_dipole_estimate <= 1u &&
            isfinite(c->point_damp_exit_rad_s) && c->point_damp_exit_rad_s > 0.0f &&
            c->point_damp_enter_rad_s > c->point_damp_exit_rad_s &&
            isfinite(c->point_damp_enter_rad_s);
+}
+
+/* Checks of adcs_control_config_t not done by the controllers' own init. */
+static int control_config_ok(const adcs_control_config_t *c)
+{
+    return control_gains_ok(c) && control_options_ok(c);
 }
 
 static void bdot_config_from(const adcs_control_config_t *c, bdot_config_t *b)
@@ -156,27 +170,42 @@ void adcs_config_default(adcs_config_t *cfg)
     cfg->albedo_err_rel = ADCS_ALBEDO_ERR_REL_DEFAULT;
 }
 
+/* Sensor noise, TRIAD settings, loss counters and the diode count. */
+static int sensing_config_ok(const adcs_config_t *cfg)
+{
+    return isfinite(cfg->mag_sigma_nT) && cfg->mag_sigma_nT > 0.0f &&
+           nonneg_finite(cfg->mag_model_sigma_rad) && isfinite(cfg->triad_min_sep_rad) &&
+           cfg->triad_min_sep_rad > 0.0f && cfg->triad_anchor <= ADCS_TRIAD_ANCHOR_SUN &&
+           cfg->mag_loss_steps != 0u && cfg->gyro_loss_steps != 0u && cfg->sun_loss_steps != 0u &&
+           cfg->sun.n_diodes <= ADCS_MAX_DIODES;
+}
+
+/* Calibration sample counts and timeouts. */
+static int cal_config_ok(const adcs_config_t *cfg)
+{
+    return cfg->cal.mag_samples <= MAG_CAL_MAX_SAMPLES &&
+           cfg->cal.mag_samples >= cfg->cal.mag.min_samples && cfg->cal.mag_decimation != 0u &&
+           isfinite(cfg->cal.mag_timeout_s) && cfg->cal.mag_timeout_s > 0.0f &&
+           isfinite(cfg->cal.diode_timeout_s) && cfg->cal.diode_timeout_s > 0.0f;
+}
+
+/* On-board albedo model (models/albedo.h) and its assumed relative error. */
+static int albedo_config_ok(const adcs_config_t *cfg)
+{
+    return cfg->albedo_model <= 1u && nonneg_finite(cfg->albedo_err_rel) &&
+           nonneg_finite(cfg->albedo.rho) && cfg->albedo.rho <= ADCS_ALBEDO_RHO_MAX &&
+           isfinite(cfg->albedo.earth_radius_m) && cfg->albedo.earth_radius_m > 0.0f &&
+           cfg->albedo.rings >= 1u && cfg->albedo.rings <= ADCS_ALBEDO_MAX_ORDER &&
+           cfg->albedo.sectors >= 1u && cfg->albedo.sectors <= ADCS_ALBEDO_MAX_ORDER;
+}
+
 int adcs_config_check(const adcs_config_t *cfg)
 {
     if (cfg == NULL) {
         return ADCS_ERR_ARG;
     }
-    if (!isfinite(cfg->mag_sigma_nT) || !(cfg->mag_sigma_nT > 0.0f) ||
-        !isfinite(cfg->mag_model_sigma_rad) || !(cfg->mag_model_sigma_rad >= 0.0f) ||
-        !isfinite(cfg->triad_min_sep_rad) || !(cfg->triad_min_sep_rad > 0.0f) ||
-        cfg->triad_anchor > ADCS_TRIAD_ANCHOR_SUN || cfg->mag_loss_steps == 0u ||
-        cfg->gyro_loss_steps == 0u || cfg->sun_loss_steps == 0u ||
-        cfg->sun.n_diodes > ADCS_MAX_DIODES || !control_config_ok(&cfg->ctrl) ||
-        mode_config_check(&cfg->mode) != ADCS_OK || cfg->cal.mag_samples > MAG_CAL_MAX_SAMPLES ||
-        cfg->cal.mag_samples < cfg->cal.mag.min_samples || cfg->cal.mag_decimation == 0u ||
-        !isfinite(cfg->cal.mag_timeout_s) || !(cfg->cal.mag_timeout_s > 0.0f) ||
-        !isfinite(cfg->cal.diode_timeout_s) || !(cfg->cal.diode_timeout_s > 0.0f) ||
-        cfg->albedo_model > 1u || !isfinite(cfg->albedo_err_rel) ||
-        !(cfg->albedo_err_rel >= 0.0f) || !isfinite(cfg->albedo.rho) ||
-        !(cfg->albedo.rho >= 0.0f) || cfg->albedo.rho > ADCS_ALBEDO_RHO_MAX ||
-        !isfinite(cfg->albedo.earth_radius_m) || !(cfg->albedo.earth_radius_m > 0.0f) ||
-        cfg->albedo.rings < 1u || cfg->albedo.rings > ADCS_ALBEDO_MAX_ORDER ||
-        cfg->albedo.sectors < 1u || cfg->albedo.sectors > ADCS_ALBEDO_MAX_ORDER) {
+    if (!sensing_config_ok(cfg) || !control_config_ok(&cfg->ctrl) ||
+        mode_config_check(&cfg->mode) != ADCS_OK || !cal_config_ok(cfg) || !albedo_config_ok(cfg)) {
         return ADCS_ERR_RANGE;
     }
     return ADCS_OK;
@@ -628,8 +657,9 @@ static void telemetry(const adcs_t *self, const step_t *s, adcs_output_t *out)
                                           : 0.0f;
         tm->omega_BN_B_rad_s[i] =
             clampf(w, ADCS_TELEMETRY_OMEGA_BN_B_RAD_S_MIN, ADCS_TELEMETRY_OMEGA_BN_B_RAD_S_MAX);
-        tm->gyro_bias_B_rad_s[i] = clampf(self->mekf.bias_B_rad_s[i], ADCS_TELEMETRY_GYRO_BIAS_B_RAD_S_MIN,
-                                          ADCS_TELEMETRY_GYRO_BIAS_B_RAD_S_MAX);
+        tm->gyro_bias_B_rad_s[i] =
+            clampf(self->mekf.bias_B_rad_s[i], ADCS_TELEMETRY_GYRO_BIAS_B_RAD_S_MIN,
+                   ADCS_TELEMETRY_GYRO_BIAS_B_RAD_S_MAX);
     }
     for (i = 0; i < MEKF_N; i++) {
         tm->cov_diag[i] =

@@ -65,22 +65,42 @@ static int pos_finite(float x)
     return isfinite(x) && x > 0.0f;
 }
 
-static int config_ok(const diode_cal_config_t *c)
+static int nonneg_finite(float x)
 {
-    return pos_finite(c->sigma_mag_rad) && pos_finite(c->noise_rel) && isfinite(c->noise_floor) &&
-           c->noise_floor >= 0.0f && pos_finite(c->p0_scale_rel) && pos_finite(c->p0_normal_rad) &&
-           isfinite(c->q_scale_rel_sqrt_s) && c->q_scale_rel_sqrt_s >= 0.0f &&
-           isfinite(c->q_normal_rad_sqrt_s) && c->q_normal_rad_sqrt_s >= 0.0f &&
-           pos_finite(c->lit_min) && c->lit_min < 1.0f && pos_finite(c->gate_chi2) &&
+    return isfinite(x) && x >= 0.0f;
+}
+
+/* Noise, initial covariance and process noise of the filter. */
+static int filter_config_ok(const diode_cal_config_t *c)
+{
+    return pos_finite(c->sigma_mag_rad) && pos_finite(c->noise_rel) &&
+           nonneg_finite(c->noise_floor) && pos_finite(c->p0_scale_rel) &&
+           pos_finite(c->p0_normal_rad) && nonneg_finite(c->q_scale_rel_sqrt_s) &&
+           nonneg_finite(c->q_normal_rad_sqrt_s);
+}
+
+/* Lit threshold, gate and convergence thresholds (below the initial sigmas). */
+static int gate_config_ok(const diode_cal_config_t *c)
+{
+    return pos_finite(c->lit_min) && c->lit_min < 1.0f && pos_finite(c->gate_chi2) &&
            pos_finite(c->conv_scale_rel) && c->conv_scale_rel < c->p0_scale_rel &&
-           pos_finite(c->conv_normal_rad) && c->conv_normal_rad < c->p0_normal_rad &&
-           isfinite(c->albedo_rel) && c->albedo_rel >= 0.0f && c->albedo_rel < 1.0f &&
-           isfinite(c->p0_att_rad) && c->p0_att_rad >= 0.0f && pos_finite(c->albedo_gate_rel) &&
-           c->albedo_model <= 1u && isfinite(c->albedo_model_err_rel) &&
-           c->albedo_model_err_rel >= 0.0f && isfinite(c->albedo.rho) && c->albedo.rho >= 0.0f &&
+           pos_finite(c->conv_normal_rad) && c->conv_normal_rad < c->p0_normal_rad;
+}
+
+/* Albedo handling and the on-board albedo model (models/albedo.h). */
+static int albedo_config_ok(const diode_cal_config_t *c)
+{
+    return nonneg_finite(c->albedo_rel) && c->albedo_rel < 1.0f && nonneg_finite(c->p0_att_rad) &&
+           pos_finite(c->albedo_gate_rel) && c->albedo_model <= 1u &&
+           nonneg_finite(c->albedo_model_err_rel) && nonneg_finite(c->albedo.rho) &&
            c->albedo.rho <= ADCS_ALBEDO_RHO_MAX && pos_finite(c->albedo.earth_radius_m) &&
            c->albedo.rings >= 1u && c->albedo.rings <= ADCS_ALBEDO_MAX_ORDER &&
            c->albedo.sectors >= 1u && c->albedo.sectors <= ADCS_ALBEDO_MAX_ORDER;
+}
+
+static int config_ok(const diode_cal_config_t *c)
+{
+    return filter_config_ok(c) && gate_config_ok(c) && albedo_config_ok(c);
 }
 
 void diode_cal_normal_from_azel(float azimuth_rad, float elevation_rad, float n[3], float dn_daz[3],
