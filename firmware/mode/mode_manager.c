@@ -120,58 +120,25 @@ static float add_if(float acc, int cond, float dt)
     return cond ? acc + dt : 0.0f;
 }
 
-uint8_t mode_step(mode_manager_t *self, const mode_input_t *in)
+/* Dwell timers: reset whenever their condition breaks (an unknown rate breaks both). */
+static void mode_update_timers(mode_manager_t *self, const mode_input_t *in, float dt)
 {
     const mode_config_t *c = &self->cfg;
-    const float dt = (isfinite(in->dt_s) && in->dt_s > 0.0f) ? in->dt_s : 0.0f;
     const int rate_known = in->rate_valid != 0u && isfinite(in->rate_rad_s);
     const int sigma_ok = in->est_initialised != 0u && isfinite(in->att_sigma_rad) &&
                          in->att_sigma_rad < c->point_enter_sigma_rad;
-    const uint8_t m = self->mode;
-
-    self->entered = 0u;
-    self->time_in_mode_s += dt;
-    /* Dwell timers: reset whenever their condition breaks (an unknown rate breaks both). */
     self->below_s =
         add_if(self->below_s, rate_known && in->rate_rad_s < c->detumble_exit_rad_s, dt);
     self->above_s =
         add_if(self->above_s, rate_known && in->rate_rad_s > c->detumble_enter_rad_s, dt);
     self->sigma_ok_s = add_if(self->sigma_ok_s, sigma_ok, dt);
     self->fault_free_s = add_if(self->fault_free_s, in->fault == 0u, dt);
+}
 
-    /* Faults first, from every mode. */
-    if (in->fault != 0u) {
-        if (m != (uint8_t)ADCS_ADCS_MODE_SAFE) {
-            mode_enter(self, (uint8_t)ADCS_ADCS_MODE_SAFE);
-        }
-        return self->mode;
-    }
-    if (m == (uint8_t)ADCS_ADCS_MODE_BOOT) {
-        if (in->sensors_ok != 0u) {
-            mode_enter(self, (uint8_t)ADCS_ADCS_MODE_DETUMBLE);
-        }
-        return self->mode;
-    }
-    if (m == (uint8_t)ADCS_ADCS_MODE_SAFE) {
-        if (self->safe_latched == 0u && self->fault_free_s >= c->safe_exit_dwell_s) {
-            mode_enter(self, (uint8_t)ADCS_ADCS_MODE_DETUMBLE);
-        }
-        return self->mode;
-    }
-    if (c->autonomous == 0u) {
-        return self->mode;
-    }
-    if (m == (uint8_t)ADCS_ADCS_MODE_DETUMBLE) {
-        if (self->below_s >= c->detumble_dwell_s) {
-            mode_enter(self, mode_next_stage(self, m, in->mag_cal_state, in->diode_cal_state));
-        }
-        return self->mode;
-    }
-    /* Every later mode goes back to detumbling when the rate climbs. */
-    if (self->above_s >= c->retumble_dwell_s && self->above_s > 0.0f) {
-        mode_enter(self, (uint8_t)ADCS_ADCS_MODE_DETUMBLE);
-        return self->mode;
-    }
+/* Transitions of the modes after detumbling (calibrations, estimation, pointing). */
+static void mode_step_later(mode_manager_t *self, const mode_input_t *in, uint8_t m)
+{
+    const mode_config_t *c = &self->cfg;
     switch (m) {
     case ADCS_ADCS_MODE_MAG_CAL:
         if (cal_finished(in->mag_cal_state)) {
@@ -198,6 +165,58 @@ uint8_t mode_step(mode_manager_t *self, const mode_input_t *in)
         break;
     default:
         break;
+    }
+}
+
+/* The autonomous sequence: detumbling, the way back to it, then the later modes. */
+static void mode_step_autonomous(mode_manager_t *self, const mode_input_t *in, uint8_t m)
+{
+    const mode_config_t *c = &self->cfg;
+    if (m == (uint8_t)ADCS_ADCS_MODE_DETUMBLE) {
+        if (self->below_s >= c->detumble_dwell_s) {
+            mode_enter(self, mode_next_stage(self, m, in->mag_cal_state, in->diode_cal_state));
+        }
+        return;
+    }
+    /* Every later mode goes back to detumbling when the rate climbs. */
+    if (self->above_s >= c->retumble_dwell_s && self->above_s > 0.0f) {
+        mode_enter(self, (uint8_t)ADCS_ADCS_MODE_DETUMBLE);
+        return;
+    }
+    mode_step_later(self, in, m);
+}
+
+uint8_t mode_step(mode_manager_t *self, const mode_input_t *in)
+{
+    const mode_config_t *c = &self->cfg;
+    const float dt = (isfinite(in->dt_s) && in->dt_s > 0.0f) ? in->dt_s : 0.0f;
+    const uint8_t m = self->mode;
+
+    self->entered = 0u;
+    self->time_in_mode_s += dt;
+    mode_update_timers(self, in, dt);
+
+    /* Faults first, from every mode. */
+    if (in->fault != 0u) {
+        if (m != (uint8_t)ADCS_ADCS_MODE_SAFE) {
+            mode_enter(self, (uint8_t)ADCS_ADCS_MODE_SAFE);
+        }
+        return self->mode;
+    }
+    if (m == (uint8_t)ADCS_ADCS_MODE_BOOT) {
+        if (in->sensors_ok != 0u) {
+            mode_enter(self, (uint8_t)ADCS_ADCS_MODE_DETUMBLE);
+        }
+        return self->mode;
+    }
+    if (m == (uint8_t)ADCS_ADCS_MODE_SAFE) {
+        if (self->safe_latched == 0u && self->fault_free_s >= c->safe_exit_dwell_s) {
+            mode_enter(self, (uint8_t)ADCS_ADCS_MODE_DETUMBLE);
+        }
+        return self->mode;
+    }
+    if (c->autonomous != 0u) {
+        mode_step_autonomous(self, in, m);
     }
     return self->mode;
 }
