@@ -309,21 +309,13 @@ static void sample(const mag_cal_t *self, uint16_t k, float inv_s, float m[3], f
 #endif
 }
 
-/*
- * Linear initial guess (Alonso & Shuster 2002; the linear first step of Foster & Elkaim 2008):
- * with S_inv = T^-1 and A = S_inv^T S_inv, (m - beta)^T A (m - beta) = bref^2
- * becomes p . [m0^2, m1^2, m2^2, 2 m0 m1, 2 m0 m2, 2 m1 m2, -2 m0, -2 m1, -2 m2, 1]
- * = bref^2 in p = (A00, A11, A22, A01, A02, A12, A beta, beta^T A beta), linear
- * least squares when the last element is treated as free. Returns 0 and x
- * (solver units) or -1 when A is not positive definite.
- */
-static int ellipsoid_guess(const mag_cal_t *self, float inv_s, float x[MAG_CAL_N_MAX])
+/* Lower triangle of N = sum row row^T and g = sum row bref^2 over the samples. */
+static void ellipsoid_normal_eq(const mag_cal_t *self, float inv_s, float N[100], float g[10])
 {
-    float N[100], g[10], p[10], A[9], Ai[9], beta[3], L[9], T[9], det;
     uint16_t k;
     int i, j;
-    memset(N, 0, sizeof N);
-    memset(g, 0, sizeof g);
+    memset(N, 0, sizeof(float) * 100u);
+    memset(g, 0, sizeof(float) * 10u);
     for (k = 0; k < self->count; k++) {
         float m[3], bref, row[10];
         const float *cur;
@@ -345,65 +337,68 @@ static int ellipsoid_guess(const mag_cal_t *self, float inv_s, float x[MAG_CAL_N
             }
         }
     }
-    {
-        /* Equilibrate, factor, solve, undo the scaling. */
-        float d[10];
-        for (i = 0; i < 10; i++) {
-            if (!(N[10 * i + i] > 0.0f)) {
-                return -1;
-            }
-            d[i] = 1.0f / sqrtf(N[10 * i + i]);
-        }
-        for (i = 0; i < 10; i++) {
-            for (j = 0; j <= i; j++) {
-                N[10 * i + j] *= d[i] * d[j];
-            }
-            g[i] *= d[i];
-        }
-        if (cal_cholesky(N, 10) != 0) {
+}
+
+/* Equilibrate, factor, solve N p = g, undo the scaling (N, g overwritten). Returns 0, or
+ * -1 for a zero diagonal or a failed factorisation. */
+static int ellipsoid_lsq(float N[100], float g[10], float p[10])
+{
+    float d[10];
+    int i, j;
+    for (i = 0; i < 10; i++) {
+        if (!(N[10 * i + i] > 0.0f)) {
             return -1;
         }
-        cal_cholesky_solve(N, 10, g, p);
-        for (i = 0; i < 10; i++) {
-            p[i] *= d[i];
-        }
+        d[i] = 1.0f / sqrtf(N[10 * i + i]);
     }
-    A[0] = p[0];
-    A[4] = p[1];
-    A[8] = p[2];
-    A[1] = A[3] = p[3];
-    A[2] = A[6] = p[4];
-    A[5] = A[7] = p[5];
-    /* beta = A^-1 (A beta) by the adjugate. */
-    det = att_mat3_adjugate(A, Ai);
-    if (!(det > 0.0f) || !isfinite(det)) {
+    for (i = 0; i < 10; i++) {
+        for (j = 0; j <= i; j++) {
+            N[10 * i + j] *= d[i] * d[j];
+        }
+        g[i] *= d[i];
+    }
+    if (cal_cholesky(N, 10) != 0) {
         return -1;
     }
-    for (i = 0; i < 3; i++) {
-        beta[i] = (Ai[3 * i + 0] * p[6] + Ai[3 * i + 1] * p[7] + Ai[3 * i + 2] * p[8]) / det;
+    cal_cholesky_solve(N, 10, g, p);
+    for (i = 0; i < 10; i++) {
+        p[i] *= d[i];
     }
-    /* A = L^T L with L = T^-1 lower triangular: solved from the last row up. */
+    return 0;
+}
+
+/* A = L^T L with L = T^-1 lower triangular: solved from the last row up. Returns 0, or
+ * -1 when A is not positive definite. */
+static int ellipsoid_factor(const float A[9], float L[9])
+{
+    float l11, l00;
     if (!(A[8] > 0.0f)) {
         return -1;
     }
-    memset(L, 0, sizeof L);
+    memset(L, 0, sizeof(float) * 9u);
     L[8] = sqrtf(A[8]);
     L[7] = A[7] / L[8];
     L[6] = A[6] / L[8];
-    {
-        float l11 = A[4] - L[7] * L[7], l00;
-        if (!(l11 > 0.0f)) {
-            return -1;
-        }
-        L[4] = sqrtf(l11);
-        L[3] = (A[3] - L[7] * L[6]) / L[4];
-        l00 = A[0] - L[3] * L[3] - L[6] * L[6];
-        if (!(l00 > 0.0f)) {
-            return -1;
-        }
-        L[0] = sqrtf(l00);
+    l11 = A[4] - L[7] * L[7];
+    if (!(l11 > 0.0f)) {
+        return -1;
     }
-    /* T = L^-1 (lower triangular). */
+    L[4] = sqrtf(l11);
+    L[3] = (A[3] - L[7] * L[6]) / L[4];
+    l00 = A[0] - L[3] * L[3] - L[6] * L[6];
+    if (!(l00 > 0.0f)) {
+        return -1;
+    }
+    L[0] = sqrtf(l00);
+    return 0;
+}
+
+/* x (solver units) from T = L^-1 (lower triangular) and beta. Returns 0, or -1 for a
+ * non-finite parameter. */
+static int ellipsoid_params(const float L[9], const float beta[3], float x[MAG_CAL_N_MAX])
+{
+    float T[9];
+    int i;
     memset(T, 0, sizeof T);
     T[0] = 1.0f / L[0];
     T[4] = 1.0f / L[4];
@@ -427,6 +422,42 @@ static int ellipsoid_guess(const mag_cal_t *self, float inv_s, float x[MAG_CAL_N
         }
     }
     return 0;
+}
+
+/*
+ * Linear initial guess (Alonso & Shuster 2002; the linear first step of Foster & Elkaim 2008):
+ * with S_inv = T^-1 and A = S_inv^T S_inv, (m - beta)^T A (m - beta) = bref^2
+ * becomes p . [m0^2, m1^2, m2^2, 2 m0 m1, 2 m0 m2, 2 m1 m2, -2 m0, -2 m1, -2 m2, 1]
+ * = bref^2 in p = (A00, A11, A22, A01, A02, A12, A beta, beta^T A beta), linear
+ * least squares when the last element is treated as free. Returns 0 and x
+ * (solver units) or -1 when A is not positive definite.
+ */
+static int ellipsoid_guess(const mag_cal_t *self, float inv_s, float x[MAG_CAL_N_MAX])
+{
+    float N[100], g[10], p[10], A[9], Ai[9], beta[3], L[9], det;
+    int i;
+    ellipsoid_normal_eq(self, inv_s, N, g);
+    if (ellipsoid_lsq(N, g, p) != 0) {
+        return -1;
+    }
+    A[0] = p[0];
+    A[4] = p[1];
+    A[8] = p[2];
+    A[1] = A[3] = p[3];
+    A[2] = A[6] = p[4];
+    A[5] = A[7] = p[5];
+    /* beta = A^-1 (A beta) by the adjugate. */
+    det = att_mat3_adjugate(A, Ai);
+    if (!(det > 0.0f) || !isfinite(det)) {
+        return -1;
+    }
+    for (i = 0; i < 3; i++) {
+        beta[i] = (Ai[3 * i + 0] * p[6] + Ai[3 * i + 1] * p[7] + Ai[3 * i + 2] * p[8]) / det;
+    }
+    if (ellipsoid_factor(A, L) != 0) {
+        return -1;
+    }
+    return ellipsoid_params(L, beta, x);
 }
 
 /* Sum of squared residuals; with N, g != NULL also J^T J (lower triangle) and J^T r. */

@@ -109,22 +109,22 @@ int sun_sensor_solve(sun_sensor_t *s, const float *current_uA, uint8_t n, uint8_
     return sun_sensor_solve_sigma(s, current_uA, n, valid_mask, NULL, res);
 }
 
-int sun_sensor_solve_sigma(sun_sensor_t *s, const float *current_uA, uint8_t n, uint8_t valid_mask,
-                           const float *extra_sigma_rel, sun_sensor_result_t *res)
-{
-    const sun_sensor_config_t *c;
-    float extra = 0.0f;
-    float y[SUN_SENSOR_MAX_DIODES] = {0.0f};
-    float A[9] = {0.0f}, rhs[3] = {0.0f, 0.0f, 0.0f};
-    int best = -1, second = -1;
-    int j, i, k, m;
+/* Normal equations of the lit diodes, (N^T N) s = N^T y, with the two brightest diodes
+ * and the largest extra relative sigma among them. */
+typedef struct {
+    float y[SUN_SENSOR_MAX_DIODES]; /* [-] normalised currents */
+    float A[9];                     /* [-] N^T N, row-major */
+    float rhs[3];                   /* [-] N^T y */
+    float extra;                    /* [-] largest finite extra_sigma_rel[j] of a lit diode */
+    int best, second;               /* brightest and second-brightest lit diodes, or -1 */
+} sun_normal_eq_t;
 
-    if (s == NULL || current_uA == NULL || res == NULL) {
-        return ADCS_ERR_ARG;
-    }
-    c = &s->cfg;
-    memset(res, 0, sizeof *res);
-    m = (n < c->n_diodes) ? (int)n : (int)c->n_diodes;
+/* Counts, totals and the normal equations of the first m diodes (valid_mask). */
+static void sun_accumulate(const sun_sensor_config_t *c, const float *current_uA, int m,
+                           uint8_t valid_mask, const float *extra_sigma_rel, sun_normal_eq_t *ne,
+                           sun_sensor_result_t *res)
+{
+    int j, i, k;
     for (j = 0; j < m; j++) {
         if ((valid_mask & (1u << j)) == 0u) {
             continue;
@@ -134,30 +134,34 @@ int sun_sensor_solve_sigma(sun_sensor_t *s, const float *current_uA, uint8_t n, 
             continue;
         }
         res->n_valid++;
-        y[j] = current_uA[j] / c->scale_uA[j];
-        res->total += fmaxf(0.0f, y[j]);
-        if (y[j] > c->lit_threshold) {
+        ne->y[j] = current_uA[j] / c->scale_uA[j];
+        res->total += fmaxf(0.0f, ne->y[j]);
+        if (ne->y[j] > c->lit_threshold) {
             res->lit_mask |= (uint8_t)(1u << j);
             res->n_lit++;
             if (extra_sigma_rel != NULL && isfinite(extra_sigma_rel[j])) {
-                extra = fmaxf(extra, extra_sigma_rel[j]);
+                ne->extra = fmaxf(ne->extra, extra_sigma_rel[j]);
             }
             for (i = 0; i < 3; i++) {
-                rhs[i] += c->normal_B[j][i] * y[j];
+                ne->rhs[i] += c->normal_B[j][i] * ne->y[j];
                 for (k = 0; k < 3; k++) {
-                    A[3 * i + k] += c->normal_B[j][i] * c->normal_B[j][k];
+                    ne->A[3 * i + k] += c->normal_B[j][i] * c->normal_B[j][k];
                 }
             }
-            if (best < 0 || y[j] > y[best]) {
-                second = best;
-                best = j;
-            } else if (second < 0 || y[j] > y[second]) {
-                second = j;
+            if (ne->best < 0 || ne->y[j] > ne->y[ne->best]) {
+                ne->second = ne->best;
+                ne->best = j;
+            } else if (ne->second < 0 || ne->y[j] > ne->y[ne->second]) {
+                ne->second = j;
             }
         }
     }
+}
 
-    /* Eclipse hysteresis on the total normalised current (sun_sensor.h). */
+/* Eclipse hysteresis on the total normalised current (sun_sensor.h). */
+static void sun_eclipse_update(sun_sensor_t *s, sun_sensor_result_t *res)
+{
+    const sun_sensor_config_t *c = &s->cfg;
     if (res->n_valid > 0u) {
         if (s->eclipse == 0u && res->total < c->eclipse_enter) {
             s->eclipse = 1u;
@@ -166,6 +170,66 @@ int sun_sensor_solve_sigma(sun_sensor_t *s, const float *current_uA, uint8_t n, 
         }
     }
     res->eclipse = s->eclipse;
+}
+
+/* Least squares over the >= 3 lit diodes of a well-conditioned N^T N (smallest eigenvalue
+ * lmin > 0): s_B, residual, quality and sigma. */
+static void sun_lsq_solve(const sun_sensor_config_t *c, const sun_normal_eq_t *ne, int m,
+                          float lmin, sun_sensor_result_t *res)
+{
+    /* (N^T N) s = N^T y by the adjugate inverse. */
+    float inv[9], det, ss = 0.0f, ns;
+    int i, j;
+    det = att_mat3_adjugate(ne->A, inv);
+    for (i = 0; i < 9; i++) {
+        inv[i] /= det;
+    }
+    att_mat3_vec(inv, ne->rhs, res->s_B);
+    for (j = 0; j < m; j++) {
+        if ((res->lit_mask & (1u << j)) != 0u) {
+            float e = ne->y[j] - att_dot3(c->normal_B[j], res->s_B);
+            ss += e * e;
+        }
+    }
+    res->residual_rms = sqrtf(ss / (float)res->n_lit);
+    ns = att_norm3(res->s_B);
+    if (att_unit3(res->s_B, res->sun_B) != 0) {
+        res->quality = SUN_QUALITY_INVALID;
+        return;
+    }
+    /* cov(s) = noise^2 (N^T N)^-1: the worst tangential 1-sigma is
+     * noise / sqrt(lmin), divided by |s| for the direction. */
+    {
+        const float noise = ne->extra > 0.0f
+                                ? sqrtf(c->noise_rel * c->noise_rel + ne->extra * ne->extra)
+                                : c->noise_rel;
+        float sd = noise / (sqrtf(lmin) * ns);
+        res->sigma_rad = sqrtf(sd * sd + c->sigma_floor_rad * c->sigma_floor_rad);
+    }
+    if (res->residual_rms <= c->max_residual) {
+        res->quality = SUN_QUALITY_GOOD;
+    }
+}
+
+int sun_sensor_solve_sigma(sun_sensor_t *s, const float *current_uA, uint8_t n, uint8_t valid_mask,
+                           const float *extra_sigma_rel, sun_sensor_result_t *res)
+{
+    const sun_sensor_config_t *c;
+    sun_normal_eq_t ne;
+    int m;
+
+    if (s == NULL || current_uA == NULL || res == NULL) {
+        return ADCS_ERR_ARG;
+    }
+    c = &s->cfg;
+    memset(res, 0, sizeof *res);
+    memset(&ne, 0, sizeof ne);
+    ne.best = -1;
+    ne.second = -1;
+    m = (n < c->n_diodes) ? (int)n : (int)c->n_diodes;
+    sun_accumulate(c, current_uA, m, valid_mask, extra_sigma_rel, &ne, res);
+
+    sun_eclipse_update(s, res);
     if (s->eclipse != 0u || res->n_lit < 2u) {
         res->quality = SUN_QUALITY_INVALID;
         return ADCS_OK;
@@ -174,47 +238,18 @@ int sun_sensor_solve_sigma(sun_sensor_t *s, const float *current_uA, uint8_t n, 
     res->quality = SUN_QUALITY_LOW;
     if (res->n_lit >= 3u) {
         float lmax, lmin;
-        sym3_eig_extremes(A, &lmax, &lmin);
+        sym3_eig_extremes(ne.A, &lmax, &lmin);
         res->condition = (lmin > 0.0f) ? lmax / lmin : 1.0e30f;
         if (lmin > 0.0f && res->condition <= c->max_condition) {
-            /* (N^T N) s = N^T y by the adjugate inverse. */
-            float inv[9], det, ss = 0.0f, ns;
-            det = att_mat3_adjugate(A, inv);
-            for (i = 0; i < 9; i++) {
-                inv[i] /= det;
-            }
-            att_mat3_vec(inv, rhs, res->s_B);
-            for (j = 0; j < m; j++) {
-                if ((res->lit_mask & (1u << j)) != 0u) {
-                    float e = y[j] - att_dot3(c->normal_B[j], res->s_B);
-                    ss += e * e;
-                }
-            }
-            res->residual_rms = sqrtf(ss / (float)res->n_lit);
-            ns = att_norm3(res->s_B);
-            if (att_unit3(res->s_B, res->sun_B) != 0) {
-                res->quality = SUN_QUALITY_INVALID;
-                return ADCS_OK;
-            }
-            /* cov(s) = noise^2 (N^T N)^-1: the worst tangential 1-sigma is
-             * noise / sqrt(lmin), divided by |s| for the direction. */
-            {
-                const float noise = extra > 0.0f
-                                        ? sqrtf(c->noise_rel * c->noise_rel + extra * extra)
-                                        : c->noise_rel;
-                float sd = noise / (sqrtf(lmin) * ns);
-                res->sigma_rad = sqrtf(sd * sd + c->sigma_floor_rad * c->sigma_floor_rad);
-            }
-            if (res->residual_rms <= c->max_residual) {
-                res->quality = SUN_QUALITY_GOOD;
-            }
+            sun_lsq_solve(c, &ne, m, lmin, res);
             return ADCS_OK;
         }
     }
     /* Under-determined (2 lit) or ill-conditioned: the minimum-norm solution of
      * the two brightest diodes, which is exact when the sun lies in their plane. */
-    if (best < 0 || second < 0 ||
-        min_norm2(c->normal_B[best], y[best], c->normal_B[second], y[second], res->s_B) != 0 ||
+    if (ne.best < 0 || ne.second < 0 ||
+        min_norm2(c->normal_B[ne.best], ne.y[ne.best], c->normal_B[ne.second], ne.y[ne.second],
+                  res->s_B) != 0 ||
         att_unit3(res->s_B, res->sun_B) != 0) {
         memset(res->s_B, 0, sizeof res->s_B);
         res->quality = SUN_QUALITY_INVALID;
