@@ -416,11 +416,159 @@ static int health_ok(const diode_cal_t *self)
     return 1;
 }
 
+/* Magnetometer update: the two tangential components, chi-square gated
+ * together. */
+static void mag_update(diode_cal_t *self, const diode_cal_input_t *in, int n, float dx[])
+{
+    float pred[3], t1[3], t2[3], H6[2 * MEKF_N], m[3];
+    if (att_unit3(in->mag_B, m) == 0 &&
+        mekf_vector_model(self->att.q_BN, in->mag_N, pred, t1, t2, H6) == ADCS_OK &&
+        att_dot3(m, pred) > 0.0f) {
+        float h1[DIODE_CAL_N_MAX], h2[DIODE_CAL_N_MAX];
+        const float r = self->cfg.sigma_mag_rad * self->cfg.sigma_mag_rad;
+        const float z1 = att_dot3(t1, m), z2 = att_dot3(t2, m);
+        memset(h1, 0, sizeof h1);
+        memset(h2, 0, sizeof h2);
+        memcpy(h1, &H6[0], sizeof(float) * MEKF_N);
+        memcpy(h2, &H6[MEKF_N], sizeof(float) * MEKF_N);
+        /* Chi-square gate on the sum of the two (nearly independent) components. */
+        if (innovation_nis(self, n, h1, z1, r, dx) + innovation_nis(self, n, h2, z2, r, dx) <=
+            self->att.cfg.gate_chi2) {
+            if (kf_joseph_scalar_update(&self->P[0][0], n, DIODE_CAL_N_MAX, h1, z1, r, dx) == 0 &&
+                kf_joseph_scalar_update(&self->P[0][0], n, DIODE_CAL_N_MAX, h2, z2, r, dx) == 0) {
+                self->n_mag_updates++;
+            }
+        }
+    }
+}
+
+/* Albedo of this step: the on-board model's vectors A_N (returns 1), or the
+ * simple model's nadir in B and lit fraction of the Earth (returns 0; earth_lit
+ * 0 when off). */
+static int albedo_setup(diode_cal_t *self, const diode_cal_input_t *in,
+                        float A_N[DIODE_CAL_MAX_DIODES][3], float nadir_B[3], float *earth_lit)
+{
+    float rn[3], sn[3];
+    int c;
+    if (self->cfg.albedo_model != 0u && att_unit3(in->r_N, rn) == 0 &&
+        albedo_vectors_N(self, in->r_N, in->sun_N, A_N) == 0) {
+        return 1;
+    }
+    if (self->cfg.albedo_rel > 0.0f && att_unit3(in->r_N, rn) == 0 &&
+        att_unit3(in->sun_N, sn) == 0) {
+        float nadir_N[3];
+        /* Lit fraction of the Earth below: 1 with the Sun overhead, 0 at midnight.
+         */
+        *earth_lit = 0.5f * (1.0f + att_dot3(sn, rn));
+        for (c = 0; c < 3; c++) {
+            nadir_N[c] = -rn[c];
+        }
+        att_quat_rotate(self->att.q_BN, nadir_N, nadir_B);
+    }
+    return 0;
+}
+
+/* Adds the albedo error of diode j to the noise r; returns 1 (and counts it)
+ * when the albedo is above the gate and the sample is to be skipped. */
+static int albedo_noise(diode_cal_t *self, int j, const float *A_N_j, const float nadir_B[3],
+                        float earth_lit, float kirr, float *r)
+{
+    if (A_N_j != NULL) {
+        /* The model's error as the noise term and the gated quantity (diode_cal.h).
+         */
+        float nn[3], aB[3], a_err;
+        (void)tilted_normal(self, j, self->tilt[j][0], self->tilt[j][1], nn);
+        att_quat_rotate(self->att.q_BN, A_N_j, aB);
+        a_err = self->cfg.albedo_model_err_rel * fmaxf(0.0f, att_dot3(nn, aB));
+        if (a_err > self->cfg.albedo_gate_rel) {
+            self->n_diode_albedo++;
+            return 1;
+        }
+        *r += (a_err * self->scale[j] * kirr) * (a_err * self->scale[j] * kirr);
+    } else if (earth_lit > 0.0f) {
+        float nn[3], f, a_rel;
+        (void)tilted_normal(self, j, self->tilt[j][0], self->tilt[j][1], nn);
+        /* Share of the Earth's disc the face sees: 1 facing nadir, 0 once the
+         * limb (20 deg above the horizontal at 420 km) is behind the face. */
+        f = (att_dot3(nn, nadir_B) + DC_LIMB_COS) / (1.0f + DC_LIMB_COS);
+        f = f < 0.0f ? 0.0f : (f > 1.0f ? 1.0f : f);
+        a_rel = self->cfg.albedo_rel * f * earth_lit;
+        if (a_rel > self->cfg.albedo_gate_rel) {
+            self->n_diode_albedo++;
+            return 1;
+        }
+        *r += (a_rel * self->scale[j] * kirr) * (a_rel * self->scale[j] * kirr);
+    }
+    return 0;
+}
+
+/* Photodiode updates of a sunlit step, one scalar update per lit diode. */
+static void diode_updates(diode_cal_t *self, const diode_cal_input_t *in, int n, float dx[])
+{
+    int used = 0, c, modelled, j;
+    const float kirr = in->irradiance_rel > 0.0f ? in->irradiance_rel : 1.0f;
+    float nadir_B[3] = {0.0f, 0.0f, 0.0f}, earth_lit = 0.0f;
+    float A_N[DIODE_CAL_MAX_DIODES][3];
+    modelled = albedo_setup(self, in, A_N, nadir_B, &earth_lit);
+    for (j = 0; j < (int)self->n_diodes && j < (int)in->n_diodes; j++) {
+        float H[DIODE_CAL_N_MAX], h, z, r, sig, direct;
+        const float I = in->current[j];
+        if (((in->valid_mask >> j) & 1u) == 0u || !isfinite(I)) {
+            continue;
+        }
+        h = kirr * diode_cal_predict_albedo(self, (uint8_t)j, in->sun_N, modelled ? A_N[j] : NULL,
+                                            NULL, H, &direct);
+        for (c = 0; c < n; c++) {
+            H[c] *= kirr;
+        }
+        /* Lit in both prediction and measurement: away from the max(0, .) kink. */
+        if (!(direct > self->cfg.lit_min) || !(I > self->cfg.lit_min * kirr * self->scale[j])) {
+            continue;
+        }
+        z = I - h;
+        sig = self->cfg.noise_rel * self->scale[j];
+        r = sig * sig + self->cfg.noise_floor * self->cfg.noise_floor;
+        if (albedo_noise(self, j, modelled ? A_N[j] : NULL, nadir_B, earth_lit, kirr, &r)) {
+            continue;
+        }
+        if (innovation_nis(self, n, H, z, r, dx) > self->cfg.gate_chi2) {
+            self->n_diode_gated++;
+            continue;
+        }
+        if (kf_joseph_scalar_update(&self->P[0][0], n, DIODE_CAL_N_MAX, H, z, r, dx) == 0) {
+            self->n_diode_updates++;
+            used = 1;
+        }
+    }
+    if (used) {
+        self->sunlit_s += in->dt_s;
+    }
+}
+
+/* Fold the error state into the estimate (MEKF reset). */
+static void fold_error_state(diode_cal_t *self, const float dx[])
+{
+    float dq[4], qn[4];
+    int j;
+    att_err_quat(dx, dq);
+    att_quat_mul(dq, self->att.q_BN, qn);
+    if (att_quat_normalize(qn) == 0) {
+        memcpy(self->att.q_BN, qn, sizeof qn);
+    }
+    for (j = 0; j < 3; j++) {
+        self->att.bias_B_rad_s[j] += dx[3 + j];
+    }
+    for (j = 0; j < (int)self->n_diodes; j++) {
+        self->scale[j] += dx[MEKF_N + 3 * j];
+        self->tilt[j][0] += dx[MEKF_N + 3 * j + 1];
+        self->tilt[j][1] += dx[MEKF_N + 3 * j + 2];
+    }
+}
+
 int diode_cal_step(diode_cal_t *self, const diode_cal_input_t *in)
 {
     float dx[DIODE_CAL_N_MAX];
     const int n = self != NULL ? state_dim(self) : 0;
-    int j;
     if (self == NULL || in == NULL || !self->started) {
         return ADCS_ERR_ARG;
     }
@@ -437,127 +585,13 @@ int diode_cal_step(diode_cal_t *self, const diode_cal_input_t *in)
         propagate(self, in->gyro_B_rad_s, in->dt_s);
     }
     memset(dx, 0, sizeof dx);
-
     if (in->mag_valid) {
-        float pred[3], t1[3], t2[3], H6[2 * MEKF_N], m[3];
-        if (att_unit3(in->mag_B, m) == 0 &&
-            mekf_vector_model(self->att.q_BN, in->mag_N, pred, t1, t2, H6) == ADCS_OK &&
-            att_dot3(m, pred) > 0.0f) {
-            float h1[DIODE_CAL_N_MAX], h2[DIODE_CAL_N_MAX];
-            const float r = self->cfg.sigma_mag_rad * self->cfg.sigma_mag_rad;
-            const float z1 = att_dot3(t1, m), z2 = att_dot3(t2, m);
-            memset(h1, 0, sizeof h1);
-            memset(h2, 0, sizeof h2);
-            memcpy(h1, &H6[0], sizeof(float) * MEKF_N);
-            memcpy(h2, &H6[MEKF_N], sizeof(float) * MEKF_N);
-            /* Chi-square gate on the sum of the two (nearly independent) components. */
-            if (innovation_nis(self, n, h1, z1, r, dx) + innovation_nis(self, n, h2, z2, r, dx) <=
-                self->att.cfg.gate_chi2) {
-                if (kf_joseph_scalar_update(&self->P[0][0], n, DIODE_CAL_N_MAX, h1, z1, r, dx) ==
-                        0 &&
-                    kf_joseph_scalar_update(&self->P[0][0], n, DIODE_CAL_N_MAX, h2, z2, r, dx) ==
-                        0) {
-                    self->n_mag_updates++;
-                }
-            }
-        }
+        mag_update(self, in, n, dx);
     }
-
     if (!in->eclipse) {
-        int used = 0, c, modelled = 0;
-        const float kirr = in->irradiance_rel > 0.0f ? in->irradiance_rel : 1.0f;
-        float nadir_B[3] = {0.0f, 0.0f, 0.0f}, earth_lit = 0.0f;
-        float A_N[DIODE_CAL_MAX_DIODES][3];
-        {
-            float rn[3], sn[3];
-            if (self->cfg.albedo_model != 0u && att_unit3(in->r_N, rn) == 0 &&
-                albedo_vectors_N(self, in->r_N, in->sun_N, A_N) == 0) {
-                modelled = 1;
-            } else if (self->cfg.albedo_rel > 0.0f && att_unit3(in->r_N, rn) == 0 &&
-                       att_unit3(in->sun_N, sn) == 0) {
-                float nadir_N[3];
-                /* Lit fraction of the Earth below: 1 with the Sun overhead, 0 at midnight. */
-                earth_lit = 0.5f * (1.0f + att_dot3(sn, rn));
-                for (c = 0; c < 3; c++) {
-                    nadir_N[c] = -rn[c];
-                }
-                att_quat_rotate(self->att.q_BN, nadir_N, nadir_B);
-            }
-        }
-        for (j = 0; j < (int)self->n_diodes && j < (int)in->n_diodes; j++) {
-            float H[DIODE_CAL_N_MAX], h, z, r, sig, direct;
-            const float I = in->current[j];
-            if (((in->valid_mask >> j) & 1u) == 0u || !isfinite(I)) {
-                continue;
-            }
-            h = kirr * diode_cal_predict_albedo(self, (uint8_t)j, in->sun_N,
-                                                modelled ? A_N[j] : NULL, NULL, H, &direct);
-            for (c = 0; c < n; c++) {
-                H[c] *= kirr;
-            }
-            /* Lit in both prediction and measurement: away from the max(0, .) kink. */
-            if (!(direct > self->cfg.lit_min) || !(I > self->cfg.lit_min * kirr * self->scale[j])) {
-                continue;
-            }
-            z = I - h;
-            sig = self->cfg.noise_rel * self->scale[j];
-            r = sig * sig + self->cfg.noise_floor * self->cfg.noise_floor;
-            if (modelled) {
-                /* The model's error as the noise term and the gated quantity (diode_cal.h). */
-                float nn[3], aB[3], a_err;
-                (void)tilted_normal(self, j, self->tilt[j][0], self->tilt[j][1], nn);
-                att_quat_rotate(self->att.q_BN, A_N[j], aB);
-                a_err = self->cfg.albedo_model_err_rel * fmaxf(0.0f, att_dot3(nn, aB));
-                if (a_err > self->cfg.albedo_gate_rel) {
-                    self->n_diode_albedo++;
-                    continue;
-                }
-                r += (a_err * self->scale[j] * kirr) * (a_err * self->scale[j] * kirr);
-            } else if (earth_lit > 0.0f) {
-                float nn[3], f, a_rel;
-                (void)tilted_normal(self, j, self->tilt[j][0], self->tilt[j][1], nn);
-                /* Share of the Earth's disc the face sees: 1 facing nadir, 0 once the
-                 * limb (20 deg above the horizontal at 420 km) is behind the face. */
-                f = (att_dot3(nn, nadir_B) + DC_LIMB_COS) / (1.0f + DC_LIMB_COS);
-                f = f < 0.0f ? 0.0f : (f > 1.0f ? 1.0f : f);
-                a_rel = self->cfg.albedo_rel * f * earth_lit;
-                if (a_rel > self->cfg.albedo_gate_rel) {
-                    self->n_diode_albedo++;
-                    continue;
-                }
-                r += (a_rel * self->scale[j] * kirr) * (a_rel * self->scale[j] * kirr);
-            }
-            if (innovation_nis(self, n, H, z, r, dx) > self->cfg.gate_chi2) {
-                self->n_diode_gated++;
-                continue;
-            }
-            if (kf_joseph_scalar_update(&self->P[0][0], n, DIODE_CAL_N_MAX, H, z, r, dx) == 0) {
-                self->n_diode_updates++;
-                used = 1;
-            }
-        }
-        if (used) {
-            self->sunlit_s += in->dt_s;
-        }
+        diode_updates(self, in, n, dx);
     }
-
-    /* Fold the error state into the estimate (MEKF reset). */
-    {
-        float dq[4], qn[4];
-        att_err_quat(dx, dq);
-        att_quat_mul(dq, self->att.q_BN, qn);
-        if (att_quat_normalize(qn) == 0) {
-            memcpy(self->att.q_BN, qn, sizeof qn);
-        }
-        for (j = 0; j < 3; j++) {
-            self->att.bias_B_rad_s[j] += dx[3 + j];
-        }
-        for (j = 0; j < (int)self->n_diodes; j++) {
-            self->scale[j] += dx[MEKF_N + 3 * j];
-            self->tilt[j][0] += dx[MEKF_N + 3 * j + 1];
-            self->tilt[j][1] += dx[MEKF_N + 3 * j + 2];
-        }
-    }
+    fold_error_state(self, dx);
     if (!health_ok(self)) {
         self->failed = 1u;
         return ADCS_ERR_RANGE;
