@@ -449,7 +449,6 @@ static int albedo_setup(diode_cal_t *self, const diode_cal_input_t *in,
                         float A_N[DIODE_CAL_MAX_DIODES][3], float nadir_B[3], float *earth_lit)
 {
     float rn[3], sn[3];
-    int c;
     if (self->cfg.albedo_model != 0u && att_unit3(in->r_N, rn) == 0 &&
         albedo_vectors_N(self, in->r_N, in->sun_N, A_N) == 0) {
         return 1;
@@ -457,8 +456,8 @@ static int albedo_setup(diode_cal_t *self, const diode_cal_input_t *in,
     if (self->cfg.albedo_rel > 0.0f && att_unit3(in->r_N, rn) == 0 &&
         att_unit3(in->sun_N, sn) == 0) {
         float nadir_N[3];
-        /* Lit fraction of the Earth below: 1 with the Sun overhead, 0 at midnight.
-         */
+        int c;
+        /* Lit fraction of the Earth below: 1 with the Sun overhead, 0 at midnight. */
         *earth_lit = 0.5f * (1.0f + att_dot3(sn, rn));
         for (c = 0; c < 3; c++) {
             nadir_N[c] = -rn[c];
