@@ -96,18 +96,13 @@ static void add_node(const float rh[3], const float e1[3], const float e2[3], fl
     }
 }
 
-int adcs_albedo_vectors(const adcs_albedo_config_t *cfg, const float r_m[3], const float sun[3],
-                        const float normals[][3], uint8_t n_diodes, float A[][3])
+/* Inputs of adcs_albedo_vectors() checked in its documented order; |r| and
+ * |sun| on success (the range checks need them). */
+static int albedo_args_check(const adcs_albedo_config_t *cfg, const float r_m[3],
+                             const float sun[3], const float normals[][3], uint8_t n_diodes,
+                             float *r, float *sn)
 {
-    float rh[3], sh[3], e1[3], e2[3], r, R, sn, cr, c1, vmin, vmax, k0;
-    int i, j, ir, is, r0, s0;
-    if (A != NULL && n_diodes <= ADCS_ALBEDO_MAX_DIODES) {
-        memset(A, 0, sizeof(float) * 3u * (size_t)n_diodes);
-    }
-    if (cfg == NULL || r_m == NULL || sun == NULL || normals == NULL || A == NULL ||
-        n_diodes > ADCS_ALBEDO_MAX_DIODES) {
-        return ADCS_ERR_ARG;
-    }
+    int j;
     if (!finite3(r_m) || !finite3(sun) || !isfinite(cfg->rho) || !isfinite(cfg->earth_radius_m)) {
         return ADCS_ERR_NONFINITE;
     }
@@ -116,51 +111,117 @@ int adcs_albedo_vectors(const adcs_albedo_config_t *cfg, const float r_m[3], con
             return ADCS_ERR_NONFINITE;
         }
     }
-    R = cfg->earth_radius_m;
-    r = sqrtf(dot3(r_m, r_m));
-    sn = sqrtf(dot3(sun, sun));
-    if (!(cfg->rho >= 0.0f) || cfg->rho > ADCS_ALBEDO_RHO_MAX || !(R > 0.0f) || cfg->rings < 1u ||
-        cfg->rings > ADCS_ALBEDO_MAX_ORDER || cfg->sectors < 1u ||
-        cfg->sectors > ADCS_ALBEDO_MAX_ORDER || !(r > R) || !(r < 1.0e8f) || !(sn > 0.0f)) {
+    *r = sqrtf(dot3(r_m, r_m));
+    *sn = sqrtf(dot3(sun, sun));
+    if (!(cfg->rho >= 0.0f) || cfg->rho > ADCS_ALBEDO_RHO_MAX || !(cfg->earth_radius_m > 0.0f) ||
+        cfg->rings < 1u || cfg->rings > ADCS_ALBEDO_MAX_ORDER || cfg->sectors < 1u ||
+        cfg->sectors > ADCS_ALBEDO_MAX_ORDER || !(*r > cfg->earth_radius_m) || !(*r < 1.0e8f) ||
+        !(*sn > 0.0f)) {
         return ADCS_ERR_RANGE;
     }
+    return ADCS_OK;
+}
+
+/* Geometry shared by every node: r^, e1, e2, |r|, R, cr = r^.s^ and c1 = |s^ -
+ * cr r^|. */
+typedef struct {
+    float rh[3], e1[3], e2[3];
+    float r, R, cr, c1;
+} albedo_geom_t;
+
+/* e1 along the Sun's projection on the plane normal to r^ (any normal direction
+ * when the Sun is on the radial line), e2 = r^ x e1. */
+static void albedo_frame(const float r_m[3], const float sun[3], float sn, albedo_geom_t *g)
+{
+    float sh[3];
+    int i;
     for (i = 0; i < 3; i++) {
-        rh[i] = r_m[i] / r;
+        g->rh[i] = r_m[i] / g->r;
         sh[i] = sun[i] / sn;
     }
-    /* e1 along the Sun's projection on the plane normal to r^ (any normal direction
-     * when the Sun is on the radial line), e2 = r^ x e1. */
-    cr = dot3(rh, sh);
+    g->cr = dot3(g->rh, sh);
     for (i = 0; i < 3; i++) {
-        e1[i] = sh[i] - cr * rh[i];
+        g->e1[i] = sh[i] - g->cr * g->rh[i];
     }
-    c1 = sqrtf(dot3(e1, e1));
-    if (c1 > 1e-6f) {
+    g->c1 = sqrtf(dot3(g->e1, g->e1));
+    if (g->c1 > 1e-6f) {
         for (i = 0; i < 3; i++) {
-            e1[i] /= c1;
+            g->e1[i] /= g->c1;
         }
     } else {
         /* the body axis least aligned with r^, made normal to it */
+        const float *rh = g->rh;
         const int a = (fabsf(rh[0]) <= fabsf(rh[1]) && fabsf(rh[0]) <= fabsf(rh[2]))
                           ? 0
                           : (fabsf(rh[1]) <= fabsf(rh[2]) ? 1 : 2);
         float l;
         for (i = 0; i < 3; i++) {
-            e1[i] = ((i == a) ? 1.0f : 0.0f) - rh[a] * rh[i];
+            g->e1[i] = ((i == a) ? 1.0f : 0.0f) - rh[a] * rh[i];
         }
-        l = sqrtf(dot3(e1, e1));
+        l = sqrtf(dot3(g->e1, g->e1));
         for (i = 0; i < 3; i++) {
-            e1[i] /= l;
+            g->e1[i] /= l;
         }
-        c1 = 0.0f;
+        g->c1 = 0.0f;
     }
-    e2[0] = rh[1] * e1[2] - rh[2] * e1[1];
-    e2[1] = rh[2] * e1[0] - rh[0] * e1[2];
-    e2[2] = rh[0] * e1[1] - rh[1] * e1[0];
+    g->e2[0] = g->rh[1] * g->e1[2] - g->rh[2] * g->e1[1];
+    g->e2[1] = g->rh[2] * g->e1[0] - g->rh[0] * g->e1[2];
+    g->e2[2] = g->rh[0] * g->e1[1] - g->rh[1] * g->e1[0];
+}
 
-    /* Rings in v = 1/d, from the horizon (d^2 = r^2 - R^2) to the sub-satellite point
-     * (d = r - R): dA cos(theta_out) / d^2 = R^2 dx dphi cos(theta_out) / d^2
-     * = (R / r) (r x - R) dv dphi, smooth and zero at the horizon. */
+/* The sectors of one lit ring arc |phi| <= phit, ring weight wr; nodes x, sx at
+ * 1/d = inv_d; cos(theta_in) = a + b cos(phi). Each node with t > 0 also adds
+ * its mirror -phi. */
+static void albedo_ring_sectors(const albedo_geom_t *g, uint8_t sectors, int s0, float x, float sx,
+                                float inv_d, float a, float b, float phit, float wr,
+                                const float normals[][3], uint8_t n_diodes, float A[][3])
+{
+    int is;
+    for (is = 0; is < (int)sectors; is++) {
+        const float t = GL_X[s0 + is];
+        float c, s, cin;
+        if (t < 0.0f) {
+            continue; /* done with its mirror node below */
+        }
+        c = cosf(phit * t);
+        s = sinf(phit * t);
+        cin = a + b * c;
+        if (cin > 0.0f) {
+            const float w = wr * GL_W[s0 + is] * cin;
+            add_node(g->rh, g->e1, g->e2, x, sx, c, s, g->R, g->r, inv_d, w, normals, n_diodes, A);
+            if (t > 0.0f) {
+                add_node(g->rh, g->e1, g->e2, x, sx, c, -s, g->R, g->r, inv_d, w, normals, n_diodes,
+                         A);
+            }
+        }
+    }
+}
+
+int adcs_albedo_vectors(const adcs_albedo_config_t *cfg, const float r_m[3], const float sun[3],
+                        const float normals[][3], uint8_t n_diodes, float A[][3])
+{
+    albedo_geom_t g;
+    float r, R, sn, vmin, vmax, k0;
+    int rc, ir, r0, s0;
+    if (A != NULL && n_diodes <= ADCS_ALBEDO_MAX_DIODES) {
+        memset(A, 0, sizeof(float) * 3u * (size_t)n_diodes);
+    }
+    if (cfg == NULL || r_m == NULL || sun == NULL || normals == NULL || A == NULL ||
+        n_diodes > ADCS_ALBEDO_MAX_DIODES) {
+        return ADCS_ERR_ARG;
+    }
+    rc = albedo_args_check(cfg, r_m, sun, normals, n_diodes, &r, &sn);
+    if (rc != ADCS_OK) {
+        return rc;
+    }
+    R = cfg->earth_radius_m;
+    g.r = r;
+    g.R = R;
+    albedo_frame(r_m, sun, sn, &g);
+
+    /* Rings in v = 1/d, from the horizon (d^2 = r^2 - R^2) to the sub-satellite
+     * point (d = r - R): dA cos(theta_out) / d^2 = R^2 dx dphi cos(theta_out) /
+     * d^2 = (R / r) (r x - R) dv dphi, smooth and zero at the horizon. */
     vmin = 1.0f / sqrtf((r - R) * (r + R));
     vmax = 1.0f / (r - R);
     k0 = cfg->rho / ADCS_PI_F * (R / r) * 0.5f * (vmax - vmin);
@@ -171,9 +232,9 @@ int adcs_albedo_vectors(const adcs_albedo_config_t *cfg, const float r_m[3], con
         const float d = 1.0f / v, inv_d = v;
         const float x = fminf(1.0f, (R * R + r * r - d * d) / (2.0f * R * r));
         const float sx = sqrtf(fmaxf(0.0f, 1.0f - x * x));
-        const float cos_out = r * x - R;     /* times 1/d: only its sign is tested */
-        const float a = x * cr, b = sx * c1; /* cos(theta_in) = a + b cos(phi) */
-        float phit, wr;
+        const float cos_out = r * x - R;         /* times 1/d: only its sign is tested */
+        const float a = x * g.cr, b = sx * g.c1; /* cos(theta_in) = a + b cos(phi) */
+        float phit;
         if (!(cos_out > 0.0f)) {
             continue;
         }
@@ -186,24 +247,8 @@ int adcs_albedo_vectors(const adcs_albedo_config_t *cfg, const float r_m[3], con
             phit = acosf(-a / b);
         }
         /* ring weight: k0 w_i (r x - R), times phi_t for the arc */
-        wr = k0 * GL_W[r0 + ir] * cos_out * phit;
-        for (is = 0; is < (int)cfg->sectors; is++) {
-            const float t = GL_X[s0 + is];
-            float c, s, cin;
-            if (t < 0.0f) {
-                continue; /* done with its mirror node below */
-            }
-            c = cosf(phit * t);
-            s = sinf(phit * t);
-            cin = a + b * c;
-            if (cin > 0.0f) {
-                const float w = wr * GL_W[s0 + is] * cin;
-                add_node(rh, e1, e2, x, sx, c, s, R, r, inv_d, w, normals, n_diodes, A);
-                if (t > 0.0f) {
-                    add_node(rh, e1, e2, x, sx, c, -s, R, r, inv_d, w, normals, n_diodes, A);
-                }
-            }
-        }
+        albedo_ring_sectors(&g, cfg->sectors, s0, x, sx, inv_d, a, b, phit,
+                            k0 * GL_W[r0 + ir] * cos_out * phit, normals, n_diodes, A);
     }
     return ADCS_OK;
 }
