@@ -193,10 +193,7 @@ static int cal_config_ok(const adcs_config_t *cfg)
 static int albedo_config_ok(const adcs_config_t *cfg)
 {
     return cfg->albedo_model <= 1u && nonneg_finite(cfg->albedo_err_rel) &&
-           nonneg_finite(cfg->albedo.rho) && cfg->albedo.rho <= ADCS_ALBEDO_RHO_MAX &&
-           isfinite(cfg->albedo.earth_radius_m) && cfg->albedo.earth_radius_m > 0.0f &&
-           cfg->albedo.rings >= 1u && cfg->albedo.rings <= ADCS_ALBEDO_MAX_ORDER &&
-           cfg->albedo.sectors >= 1u && cfg->albedo.sectors <= ADCS_ALBEDO_MAX_ORDER;
+           adcs_albedo_config_ok(&cfg->albedo);
 }
 
 int adcs_config_check(const adcs_config_t *cfg)

@@ -92,10 +92,7 @@ static int albedo_config_ok(const diode_cal_config_t *c)
 {
     return nonneg_finite(c->albedo_rel) && c->albedo_rel < 1.0f && nonneg_finite(c->p0_att_rad) &&
            pos_finite(c->albedo_gate_rel) && c->albedo_model <= 1u &&
-           nonneg_finite(c->albedo_model_err_rel) && nonneg_finite(c->albedo.rho) &&
-           c->albedo.rho <= ADCS_ALBEDO_RHO_MAX && pos_finite(c->albedo.earth_radius_m) &&
-           c->albedo.rings >= 1u && c->albedo.rings <= ADCS_ALBEDO_MAX_ORDER &&
-           c->albedo.sectors >= 1u && c->albedo.sectors <= ADCS_ALBEDO_MAX_ORDER;
+           nonneg_finite(c->albedo_model_err_rel) && adcs_albedo_config_ok(&c->albedo);
 }
 
 static int config_ok(const diode_cal_config_t *c)

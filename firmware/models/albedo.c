@@ -98,6 +98,14 @@ static void add_node(const float rh[3], const float e1[3], const float e2[3], fl
 
 /* Inputs of adcs_albedo_vectors() checked in its documented order; |r| and
  * |sun| on success (the range checks need them). */
+int adcs_albedo_config_ok(const adcs_albedo_config_t *cfg)
+{
+    return isfinite(cfg->rho) && cfg->rho >= 0.0f && cfg->rho <= ADCS_ALBEDO_RHO_MAX &&
+           isfinite(cfg->earth_radius_m) && cfg->earth_radius_m > 0.0f && cfg->rings >= 1u &&
+           cfg->rings <= ADCS_ALBEDO_MAX_ORDER && cfg->sectors >= 1u &&
+           cfg->sectors <= ADCS_ALBEDO_MAX_ORDER;
+}
+
 static int albedo_args_check(const adcs_albedo_config_t *cfg, const float r_m[3],
                              const float sun[3], const float normals[][3], uint8_t n_diodes,
                              float *r, float *sn)

@@ -51,6 +51,9 @@ typedef struct {
 /* Defaults: rho 0.4, R 6371.01 km, 4 rings x 8 sectors (docs/estimator.md). cfg != NULL. */
 void adcs_albedo_config_default(adcs_albedo_config_t *cfg);
 
+/* 1 if every field of cfg is in its documented range (above), else 0. cfg != NULL. */
+int adcs_albedo_config_ok(const adcs_albedo_config_t *cfg);
+
 /*
  * Albedo vectors of n_diodes flat diodes with unit normals normals[j] for a spacecraft at
  * r_m (from the Earth's centre) and the Sun along sun (any non-zero length; from the
